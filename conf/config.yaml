@@ -8,6 +8,7 @@ defaults:
   - plant: default
   - baseline: load_leveling
   - cycle: udds
+  - eco: default
   - _self_
 
 seed: 0   # master seed; every random stream derives from it

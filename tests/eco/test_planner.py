@@ -1,0 +1,117 @@
+"""Speed planner: bounds, window compliance, smooth stop, no needless stops, determinism."""
+import math
+
+import numpy as np
+import pytest
+
+from iptm.eco.planner import PlannerParams, SpeedPlanner, earliest_arrival_s
+from iptm.eco.queue import SignalTiming
+
+PRM = PlannerParams(dt_s=1.0, horizon_s=120.0, h_max=30, max_intersections=3, a_max_mps2=1.5,
+                    a_min_mps2=-2.0, v_max_mps=20.0, w_speed=0.02, w_jerk=0.5, w_slack=1000.0,
+                    stop_gap_m=1.0, v_crawl_min_mps=5.0, max_window_tries=4, solver="daqp")
+SIG = SignalTiming("A", 400.0, 100.0, 0.0, 40.0, 55.0, 5.0)
+V_LIM = 13.9
+
+
+@pytest.fixture(scope="module")
+def planner():
+    return SpeedPlanner(PRM)
+
+
+def crossing_time(plan, x):
+    return float(np.interp(x, plan.x_m, plan.t_s))
+
+
+def check_bounds(plan, v_max):
+    a = np.diff(plan.v_mps) / PRM.dt_s
+    assert plan.v_mps.min() >= -1e-9
+    assert plan.v_mps.max() <= v_max + 1e-6
+    assert a.max() <= PRM.a_max_mps2 + 1e-6 and a.min() >= PRM.a_min_mps2 - 1e-6
+    # positions are the exact integral of the piecewise-linear speed
+    np.testing.assert_allclose(np.diff(plan.x_m), 0.5 * (plan.v_mps[1:] + plan.v_mps[:-1]) * PRM.dt_s,
+                               atol=1e-9)
+
+
+def test_earliest_arrival_closed_form():
+    # from 10 m/s at 1.5 m/s^2 to 20 m/s: 6.667 s, 100 m; then 300 m at 20 m/s: 15 s
+    assert earliest_arrival_s(400.0, 10.0, 20.0, 1.5) == pytest.approx(20.0 / 3 + 15.0)
+    # 25 m from rest: t = sqrt(2 * 25 / 1.5)
+    assert earliest_arrival_s(25.0, 0.0, 20.0, 1.5) == pytest.approx(math.sqrt(50 / 1.5))
+    assert earliest_arrival_s(0.0, 5.0, 20.0, 1.5) == 0.0
+
+
+def test_plan_crosses_inside_window_within_bounds(planner):
+    w = [(SIG, [(54.0, 94.0), (141.0, 194.0)])]
+    plan = planner.plan(10.0, 0.0, 13.0, w, V_LIM)
+    check_bounds(plan, V_LIM)
+    tc = crossing_time(plan, SIG.pos_m)
+    assert 54.0 - 1e-6 <= tc <= 94.0
+    assert not plan.stops and plan.slack_max_m < 1e-3
+    assert plan.v_mps.min() > 5.0            # slows instead of stopping
+    assert plan.preview(PRM.h_max).shape == (PRM.h_max + 1,)
+    assert plan.preview(PRM.h_max)[0] == pytest.approx(13.0)
+
+
+def test_unreachable_window_gives_smooth_stop_before_the_line(planner):
+    # red for the whole horizon (next window opens after t0 + horizon): stop before the line
+    w = [(SIG, [(300.0, 340.0)])]
+    plan = planner.plan(10.0, 250.0, 12.0, w, V_LIM)
+    check_bounds(plan, V_LIM)
+    assert plan.stops
+    assert plan.x_m.max() <= SIG.pos_m - PRM.stop_gap_m + 1e-3
+    assert plan.v_mps[-1] < 0.05
+    # smooth: peak deceleration well inside the comfort bound (150 m is ample room from 12 m/s)
+    assert np.diff(plan.v_mps).min() > PRM.a_min_mps2 + 0.5
+
+
+def test_window_closing_before_reachable_moves_to_next(planner):
+    # first window closes at 30 s but the line (600 m) cannot be reached before t0 + 31 s
+    w = [(SIG, [(5.0, 30.0), (141.0, 194.0)])]
+    te = earliest_arrival_s(600.0, 10.0, V_LIM, PRM.a_max_mps2)
+    assert te > 30.0
+    sig = SignalTiming("A", 600.0, 100.0, 0.0, 40.0, 55.0, 5.0)
+    plan = planner.plan(0.0, 0.0, 10.0, [(sig, w[0][1])], V_LIM)
+    check_bounds(plan, V_LIM)
+    tc = crossing_time(plan, 600.0)
+    assert 141.0 - 1e-6 <= tc <= 194.0 or (plan.stops and plan.x_m.max() < 600.0)
+
+
+@pytest.mark.parametrize("red_onset", list(range(0, 100, 9)))
+def test_no_stop_when_green_reachable_without_stopping(planner, red_onset):
+    """No traffic ahead: for any signal phase, if the first green window can be reached at an
+    average speed of at least 5 m/s, the plan crosses inside it without ever stopping."""
+    sig = SignalTiming("A", 500.0, 100.0, float(red_onset), 40.0, 55.0, 5.0)
+    t0, v0 = 0.0, V_LIM
+    wins = [(g + 1.0, e - 1.0) for g, e in sig.greens(t0, t0 + 200.0, "yellow_onset")]
+    te = earliest_arrival_s(500.0, v0, V_LIM, PRM.a_max_mps2)
+    first = next((lo, hi) for lo, hi in wins if hi >= te)
+    if 500.0 / max(first[0] - t0, te) < 5.0:
+        pytest.skip("first window needs a crawl; not the no-stop case")
+    plan = planner.plan(t0, 0.0, v0, [(sig, wins)], V_LIM)
+    check_bounds(plan, V_LIM)
+    tc = crossing_time(plan, 500.0)
+    assert first[0] - 1e-6 <= tc <= first[1] + 1e-6
+    before = plan.t_s <= tc
+    assert plan.v_mps[before].min() > 1.0
+
+
+def test_two_intersections_both_windows_met(planner):
+    sig_b = SignalTiming("B", 1200.0, 100.0, 30.0, 40.0, 55.0, 5.0)
+    w = [(SIG, [(54.0, 94.0)]), (sig_b, [(111.55, 124.0)])]
+    plan = planner.plan(10.0, 0.0, 13.0, w, V_LIM)
+    check_bounds(plan, V_LIM)
+    assert 54.0 - 1e-6 <= crossing_time(plan, 400.0) <= 94.0
+    assert 111.55 - 1e-6 <= crossing_time(plan, 1200.0) <= 124.0
+
+
+def test_determinism(planner):
+    w = [(SIG, [(54.0, 94.0)])]
+    p1 = planner.plan(10.0, 0.0, 13.0, w, V_LIM)
+    p2 = SpeedPlanner(PRM).plan(10.0, 0.0, 13.0, w, V_LIM)
+    np.testing.assert_array_equal(p1.v_mps, p2.v_mps)
+
+
+def test_bad_horizon_rejected():
+    with pytest.raises(ValueError, match="horizon_s"):
+        SpeedPlanner(PlannerParams(**{**PRM.__dict__, "horizon_s": 1.0}))
