@@ -9,6 +9,7 @@ defaults:
   - baseline: load_leveling
   - cycle: udds
   - eco: default
+  - catalyst_id: default
   - _self_
 
 seed: 0   # master seed; every random stream derives from it

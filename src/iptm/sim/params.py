@@ -36,3 +36,4 @@ class Constraints(Strict):
 class PlantSettings(Strict):
     dt_s: float = Field(gt=0)
     substeps: int = Field(ge=1, le=1000)
+    engine_on_min_w: float = Field(ge=0)

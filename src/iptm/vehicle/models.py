@@ -144,10 +144,15 @@ def coolant_heat_flows_w(p: VehicleParams, t_cl_c, t_amb_c, v_mps, p_eng_w, fuel
     return {"q_fuel": q_fuel, "p_eng": p_eng_w, "q_exh": q_exh, "q_air": q_air, "q_heat": q_heat}
 
 
+def coolant_net_heat_w(q):
+    """Right-hand side of Eq. 3 from the heat flows: q_fuel - P_eng - q_exh - q_air - q_heat."""
+    return q["q_fuel"] - q["p_eng"] - q["q_exh"] - q["q_air"] - q["q_heat"]
+
+
 def coolant_derivative(p: VehicleParams, t_cl_c, t_amb_c, v_mps, p_eng_w, fuel_gps,
                        heating: bool = True, smooth: float | None = None):
     q = coolant_heat_flows_w(p, t_cl_c, t_amb_c, v_mps, p_eng_w, fuel_gps, heating, smooth)
-    return (q["q_fuel"] - q["p_eng"] - q["q_exh"] - q["q_air"] - q["q_heat"]) / p.thermal.m_c_j_per_k
+    return coolant_net_heat_w(q) / p.thermal.m_c_j_per_k
 
 
 # --- catalyst (Eq. 6) ---------------------------------------------------------------------------

@@ -1,0 +1,50 @@
+# Multi-horizon economic MPC (paper section 4, Eq. 7-12; SPEC section 6). Method: src/iptm/control/mpc.py
+solver: ipopt            # ipopt | fatrop (both ship with casadi 3.8)
+h_r: 5                   # short receding horizon, steps (paper Scenario I/II: H_r = 5; sweep: 20)
+dt1_s: 1.0               # short-range step (paper: delta_t1 = 1 s)
+dt2_s: 10.0              # long-range step to the predicted trip end (paper: delta_t2 = 10 s)
+# The long horizon shrinks: NLPs are prebuilt once per run for long-stage capacities
+# n_max, n_max/f, n_max/f^2, ... >= min_long_stages; each solve uses the smallest one that fits
+# and zero-duration (masked) tail stages fill the rest. Ours (solve-time trade-off).
+min_long_stages: 8
+bucket_factor: 2.0
+smoothing:               # ours: widths of the smooth model variants inside the NLP
+  engine_on_w: 150.0     # logistic engine on-indicator around plant.engine_on_min_w
+  power_w: 300.0         # OOL table kinks (speed, torque, fuel vs P_eng)
+  temp_c: 0.5            # alpha(T_cl) clip, heater on above 40 C, thermostat at 88 C
+penalties:               # exact (L1) penalties, g of fuel per unit violation; ours, chosen well above
+                         # the multipliers of the hard problem (~400 g per unit SOC, ~3 g/C T_cl)
+  soc_g: 20000.0
+  t_cl_g_per_c: 200.0
+  t_cat_g_per_c: 20.0
+  soc_end_g: 20000.0
+  masked_stage_factor: 0.01   # zero-duration tail stages repeat the last state's constraints
+  p_bat_reg_g_per_kw2: 1.0e-5 # keeps flat directions (engine off: P_bat has no effect) regular
+backoff:                 # ours: constraint tightening inside the MPC (plant margins are SPEC 11)
+  soc: 0.002
+  t_c: 0.5
+  soc_end_rel: 0.003     # aim inside the +-1 % terminal window
+fallback:
+  policy: shifted_plan   # shifted_plan | rule (see MPCConfig.Fallback)
+  max_plan_age: 10
+warm_start: true         # x0, lam_x0, lam_g0 from the previous solution shifted by 1 s
+infeasible_slack_tol: 1.0e-3   # max slack (SOC units or C) above which a solve counts as infeasible
+solver_options:
+  common: {}
+  ipopt:
+    print_level: 0
+    sb: "yes"
+    max_iter: 200
+    tol: 1.0e-6
+    acceptable_tol: 1.0e-4
+    acceptable_iter: 5
+    mu_strategy: adaptive
+    warm_start_init_point: "yes"
+    warm_start_bound_push: 1.0e-6
+    warm_start_mult_bound_push: 1.0e-6
+    mu_init: 1.0e-3
+  fatrop:
+    print_level: 0
+    max_iter: 200
+    tol: 1.0e-6
+    mu_init: 1.0e-3

@@ -1,0 +1,101 @@
+# Plymouth Rd, Ann Arbor MI: six coordinated fixed-time signals (paper section 3, SPEC section 3).
+# Schema: iptm.traffic.config.TrafficConfig. Positions are along the ego route from its entry.
+#
+# Sources, abbreviated below:
+#  [PTE]  University of Michigan's public SUMO environment of this corridor, github.com/xingminw/
+#         plymouth-traffic-env: traffic_envs/config.py (signal names Barton, Murfin, Traverwood,
+#         Nixon, Huron, Green, west to east) and signal_opt/data_plymouth.py (CTM model: entry and
+#         side-street demands `Demand[i]`, veh/h; turning ratios `beta[i]`, one column per approach,
+#         rows read by us as [left, through, right]; columns read as [eastbound, westbound,
+#         first side origin = north leg, second = south leg]. The column/row reading is ours: the
+#         file does not label them.)
+#  [ISSUE] spacing estimated from PTE's plots, +-15 %: Barton-Murfin 1035, Murfin-Traverwood 865,
+#         Traverwood-Nixon 410, Nixon-Huron 225, Huron-Green 990 m (sum 3525 m = the paper's 2.2 mi).
+#  [PAPER] SAE 2020-01-0590 section 3: 2 lanes each way, common 100 s cycle, coordinated offsets,
+#         4 h, 1531 vehicles on the ego route, 50 of them eco-driving.
+name: plymouth
+seed: ${seed}                 # master seed (conf/config.yaml); demand and SUMO both derive from it
+# Ego direction: inbound, from the US-23 side (east) towards North Campus (west), so intersection 1
+# is Green Rd, close to the trip start (paper Remark 2). The heading only orients the map.
+ego_heading: westbound
+lanes: 2                      # [PAPER] two lanes each way
+left_bay_m: 60.0              # left-turn bays on every signal approach (Plymouth Rd has them at its signals; length assumed)
+speed_limit_mps: 17.88        # 40 mph posted limit (assumed typical for Plymouth Rd; not from a primary source)
+side_speed_limit_mps: 13.41   # 30 mph, assumed for the side streets
+corridor_length_m: 4125.0     # entry 300 m before Green + 3525 m [ISSUE] + 300 m after Barton
+cycle_s: 100.0                # [PAPER] common cycle
+yellow_s: 4.0                 # ITE change interval for ~40 mph approaches (3.5-4.5 s)
+all_red_s: 2.0                # typical red clearance
+# Green wave for the ego direction: offset_k = first_offset_s + (pos_k - pos_1) / progression_speed
+# (mod cycle), i.e. the main green starts when a platoon leaving J1 at the start of green arrives.
+progression_speed_mps: 15.6   # 35 mph design speed, just below the 40 mph limit
+first_offset_s: 0.0
+# Main (corridor) green per intersection: signal timing is not public; the splits give each side
+# street a green proportional to its critical lane volume (Webster-style, x ~ 0.8) and the rest to
+# the corridor. Side green = cycle - main green - 2 (yellow + all red).
+intersections:
+  - name: Green          # PTE index 5; 4-leg
+    pos_m: 300.0
+    main_green_s: 58.0
+    ego_turns: {left: 0.068, right: 0.224}        # PTE beta[5] column 2 (westbound)
+    opposite_turns: {left: 0.050, right: 0.045}   # PTE beta[5] column 1 (eastbound)
+    side_right: {vph: 699, lanes: 2, length_m: 300, turns: {left: 0.226, right: 0.522}}  # PTE Demand[5][1], beta col 3 (north)
+    side_left:  {vph: 765, lanes: 2, length_m: 300, turns: {left: 0.717, right: 0.133}}  # PTE Demand[5][2], beta col 4 (south)
+  - name: Huron Pkwy     # PTE index 4; 4-leg
+    pos_m: 1290.0        # +990 m [ISSUE]
+    main_green_s: 56.0
+    ego_turns: {left: 0.189, right: 0.100}        # PTE beta[4] column 2
+    opposite_turns: {left: 0.012, right: 0.176}   # PTE beta[4] column 1
+    side_right: {vph: 897, lanes: 2, length_m: 300, turns: {left: 0.280, right: 0.377}}  # PTE Demand[4][0], col 3
+    side_left:  {vph: 432, lanes: 2, length_m: 300, turns: {left: 0.444, right: 0.030}}  # PTE Demand[4][1], col 4
+  - name: Nixon          # PTE index 3; 4-leg
+    pos_m: 1515.0        # +225 m [ISSUE]
+    main_green_s: 62.0
+    ego_turns: {left: 0.016, right: 0.104}        # PTE beta[3] column 2
+    opposite_turns: {left: 0.193, right: 0.033}   # PTE beta[3] column 1
+    side_right: {vph: 174, lanes: 1, length_m: 300, turns: {left: 0.448, right: 0.190}}  # PTE Demand[3][0], col 3
+    side_left:  {vph: 390, lanes: 2, length_m: 300, turns: {left: 0.423, right: 0.526}}  # PTE Demand[3][1], col 4
+  - name: Traverwood     # PTE index 2; T junction, side street on the north (= ego's right)
+    pos_m: 1925.0        # +410 m [ISSUE]
+    main_green_s: 70.0
+    ego_turns: {left: 0.000, right: 0.031}        # PTE beta[2] column 2
+    opposite_turns: {left: 0.059, right: 0.000}   # PTE beta[2] column 1
+    side_right: {vph: 180, lanes: 1, length_m: 300, turns: {left: 0.378, right: 0.622}}  # PTE Demand[2][0], col 3
+  - name: Murfin         # PTE index 1; 4-leg
+    pos_m: 2790.0        # +865 m [ISSUE]
+    main_green_s: 66.0
+    ego_turns: {left: 0.048, right: 0.024}        # PTE beta[1] column 2
+    opposite_turns: {left: 0.006, right: 0.040}   # PTE beta[1] column 1
+    side_right: {vph: 326, lanes: 1, length_m: 300, turns: {left: 0.595, right: 0.350}}  # PTE Demand[1][0], col 3
+    side_left:  {vph: 63, lanes: 1, length_m: 300, turns: {left: 0.603, right: 0.286}}   # PTE Demand[1][1], col 4
+  - name: Barton         # PTE index 0; T junction, side street on the north (= ego's right)
+    pos_m: 3825.0        # +1035 m [ISSUE]
+    main_green_s: 70.0
+    ego_turns: {left: 0.000, right: 0.396}        # PTE beta[0] column 2
+    opposite_turns: {left: 0.181, right: 0.000}   # PTE beta[0] column 1
+    side_right: {vph: 200, lanes: 1, length_m: 300, turns: {left: 0.730, right: 0.270}}  # PTE Demand[0][1], col 3
+# Corridor entry volumes (veh/h). Ego direction: PTE gives 1112 veh/h westbound at Green; with the
+# through ratios above (product 0.2406) that yields ~1070 through vehicles in 4 h, below the
+# paper's 1531. We use 1590 veh/h, which makes the expected through count 1590 * 0.2406 * 4 h =
+# 1530 (the paper's), and agrees with the public 24 h counts (32-34k veh/day two-way, peak-hour
+# factor ~0.09-0.10, directional split ~0.55 -> 1600-1900 veh/h in the peak direction).
+ego_entry_vph: 1590.0
+opposite_entry_vph: 857.0     # PTE Demand[0][0], eastbound entry at Barton
+demand_duration_s: 14400.0    # [PAPER] 4 h
+clearance_s: 900.0            # simulated after the demand ends so that late vehicles finish
+n_eco: 50                     # [PAPER] 50 eco-driving vehicles among the through vehicles
+step_length_s: 1.0            # SUMO step; IDM integrates internally (its `stepping`, 0.25 s)
+time_to_teleport_s: 300.0     # SUMO default: a vehicle stuck 300 s is teleported (counted, dropped)
+car_following:
+  model: IDM                  # SPEC section 3; Krauss's noise adds ~+-1 m/s^2 jitter [ISSUE notes]
+  accel_mps2: 2.6             # SUMO passenger-car defaults (sumo.dlr.de vehicle type defaults)
+  decel_mps2: 4.5
+  emergency_decel_mps2: 9.0
+  tau_s: 1.0                  # SUMO default desired headway
+  min_gap_m: 2.5
+  length_m: 5.0
+  delta: 4.0                  # IDM acceleration exponent (Treiber et al. 2000)
+  sigma: 0.0                  # no driver noise (IDM ignores it)
+  speed_factor_mean: 1.0      # SUMO default speedFactor distribution normc(1, 0.1, 0.2, 2)
+  speed_factor_dev: 0.1
+progress_every_s: 1800.0      # simulated time between progress log lines
