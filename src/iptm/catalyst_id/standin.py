@@ -162,7 +162,7 @@ def drive_operating_points(drive: DriveSpec, vehicle: VehicleParams, conditions,
     cond = Conditions.model_validate({**conditions.model_dump(), "t_amb_c": drive.t_amb_c,
                                       "soc0": drive.soc0, "t_cl0_c": drive.t_cl0_c,
                                       "t_cat0_c": drive.t_cat0_c})
-    ctrl = RuleBasedController(baseline, soc_target=drive.soc0, p_eng_max_w=vehicle.engine.p_max_w)
+    ctrl = RuleBasedController(baseline, vehicle, soc_target=drive.soc0)
     v = drive_speed_trace(drive, trip)
     log.info("drive %s: plant with rule-based baseline over %d s", drive.name, len(v) - 1)
     return simulate(vehicle, v, cond, constraints, ctrl, plant).trajectory
