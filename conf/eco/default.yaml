@@ -35,6 +35,7 @@ glosa:                       # SUMO device.glosa (sumo.dlr.de/docs/Simulation/GL
   range_m: 300.0             # device.glosa.range; same as the DSRC range above (SUMO default 100 m)
   max_speedfactor: 1.1       # device.glosa.max-speedfactor (SUMO default 1.1)
   min_speed_mps: 5.0         # device.glosa.min-speed (SUMO default 5 m/s)
+  use_queue: false           # device.glosa.use-queue: SUMO 1.28 segfaults with it on this corridor (sumo CLI rc 245, libsumo SIGSEGV), so off
 metrics:
   stop_speed_mps: 0.5        # a stop begins below this speed
   stop_release_mps: 3.0      # and ends above this one (hysteresis)

@@ -3,13 +3,17 @@ solver: ipopt            # ipopt | fatrop (both ship with casadi 3.8)
 h_r: 5                   # short receding horizon, steps (paper Scenario I/II: H_r = 5; sweep: 20)
 dt1_s: 1.0               # short-range step (paper: delta_t1 = 1 s)
 dt2_s: 10.0              # long-range step to the predicted trip end (paper: delta_t2 = 10 s)
+integrator: euler
+jit: false               # compile the NLP to C with the system compiler (faster solves, slower build)
 # The long horizon shrinks: NLPs are prebuilt once per run for long-stage capacities
 # n_max, n_max/f, n_max/f^2, ... >= min_long_stages; each solve uses the smallest one that fits
 # and zero-duration (masked) tail stages fill the rest. Ours (solve-time trade-off).
 min_long_stages: 8
 bucket_factor: 2.0
 smoothing:               # ours: widths of the smooth model variants inside the NLP
-  engine_on_w: 150.0     # logistic engine on-indicator around plant.engine_on_min_w
+  engine_on_center_w: 2500.0  # engine on iff its power share >= this (the MPC sends engine requests);
+                              # at 0 W the indicator is 0.7 %, at 5 kW 99.3 %
+  engine_on_w: 500.0     # logistic engine on-indicator width
   power_w: 300.0         # OOL table kinks (speed, torque, fuel vs P_eng)
   temp_c: 0.5            # alpha(T_cl) clip, heater on above 40 C, thermostat at 88 C
 penalties:               # exact (L1) penalties, g of fuel per unit violation; ours, chosen well above

@@ -4,11 +4,14 @@
 # Sources, abbreviated below:
 #  [PTE]  University of Michigan's public SUMO environment of this corridor, github.com/xingminw/
 #         plymouth-traffic-env: traffic_envs/config.py (signal names Barton, Murfin, Traverwood,
-#         Nixon, Huron, Green, west to east) and signal_opt/data_plymouth.py (CTM model: entry and
+#         Nixon, Huron, Green, west to east) and signal_opt/data_plymouth.py (a CTM model: entry and
 #         side-street demands `Demand[i]`, veh/h; turning ratios `beta[i]`, one column per approach,
-#         rows read by us as [left, through, right]; columns read as [eastbound, westbound,
-#         first side origin = north leg, second = south leg]. The column/row reading is ours: the
-#         file does not label them.)
+#         three rows). The file labels neither columns nor rows. Our reading: columns [westbound,
+#         eastbound, first side origin = north leg, second = south leg], rows [right, through,
+#         left]. It is consistent with the two T junctions (Barton, Traverwood: the side leg is on
+#         the north, westbound never turns left, eastbound never turns right). The other reading
+#         that fits the T junctions (columns [EB, WB], rows [left, through, right]) sends about
+#         2000 veh/h westbound into Huron Pkwy, beyond two lanes' capacity (the corridor gridlocks).
 #  [ISSUE] spacing estimated from PTE's plots, +-15 %: Barton-Murfin 1035, Murfin-Traverwood 865,
 #         Traverwood-Nixon 410, Nixon-Huron 225, Huron-Green 990 m (sum 3525 m = the paper's 2.2 mi).
 #  [PAPER] SAE 2020-01-0590 section 3: 2 lanes each way, common 100 s cycle, coordinated offsets,
@@ -19,7 +22,7 @@ seed: ${seed}                 # master seed (conf/config.yaml); demand and SUMO 
 # is Green Rd, close to the trip start (paper Remark 2). The heading only orients the map.
 ego_heading: westbound
 lanes: 2                      # [PAPER] two lanes each way
-left_bay_m: 60.0              # left-turn bays on every signal approach (Plymouth Rd has them at its signals; length assumed)
+left_bay_m: 100.0             # left-turn bays on every signal approach (Plymouth Rd has them at its signals; length assumed)
 speed_limit_mps: 17.88        # 40 mph posted limit (assumed typical for Plymouth Rd; not from a primary source)
 side_speed_limit_mps: 13.41   # 30 mph, assumed for the side streets
 corridor_length_m: 4125.0     # entry 300 m before Green + 3525 m [ISSUE] + 300 m after Barton
@@ -34,53 +37,53 @@ first_offset_s: 0.0
 # street a green proportional to its critical lane volume (Webster-style, x ~ 0.8) and the rest to
 # the corridor. Side green = cycle - main green - 2 (yellow + all red).
 intersections:
-  - name: Green          # PTE index 5; 4-leg
+  - name: Green          # PTE index 5; 4-leg. Turns: PTE beta[5]
     pos_m: 300.0
     main_green_s: 58.0
-    ego_turns: {left: 0.068, right: 0.224}        # PTE beta[5] column 2 (westbound)
-    opposite_turns: {left: 0.050, right: 0.045}   # PTE beta[5] column 1 (eastbound)
-    side_right: {vph: 699, lanes: 2, length_m: 300, turns: {left: 0.226, right: 0.522}}  # PTE Demand[5][1], beta col 3 (north)
-    side_left:  {vph: 765, lanes: 2, length_m: 300, turns: {left: 0.717, right: 0.133}}  # PTE Demand[5][2], beta col 4 (south)
-  - name: Huron Pkwy     # PTE index 4; 4-leg
+    ego_turns: {left: 0.045, right: 0.050}        # column 1 (westbound)
+    opposite_turns: {left: 0.224, right: 0.068}   # column 2 (eastbound)
+    side_right: {vph: 699, lanes: 2, length_m: 300, turns: {left: 0.522, right: 0.226}}  # north: Demand[5][1], column 3
+    side_left:  {vph: 765, lanes: 2, length_m: 300, turns: {left: 0.133, right: 0.717}}  # south: Demand[5][2], column 4
+  - name: Huron Pkwy     # PTE index 4; 4-leg. Turns: PTE beta[4]
     pos_m: 1290.0        # +990 m [ISSUE]
     main_green_s: 56.0
-    ego_turns: {left: 0.189, right: 0.100}        # PTE beta[4] column 2
-    opposite_turns: {left: 0.012, right: 0.176}   # PTE beta[4] column 1
-    side_right: {vph: 897, lanes: 2, length_m: 300, turns: {left: 0.280, right: 0.377}}  # PTE Demand[4][0], col 3
-    side_left:  {vph: 432, lanes: 2, length_m: 300, turns: {left: 0.444, right: 0.030}}  # PTE Demand[4][1], col 4
-  - name: Nixon          # PTE index 3; 4-leg
+    ego_turns: {left: 0.176, right: 0.012}
+    opposite_turns: {left: 0.100, right: 0.189}
+    side_right: {vph: 897, lanes: 2, length_m: 300, turns: {left: 0.377, right: 0.280}}  # north: Demand[4][0]
+    side_left:  {vph: 432, lanes: 2, length_m: 300, turns: {left: 0.030, right: 0.444}}  # south: Demand[4][1]
+  - name: Nixon          # PTE index 3; 4-leg. Turns: PTE beta[3]
     pos_m: 1515.0        # +225 m [ISSUE]
     main_green_s: 62.0
-    ego_turns: {left: 0.016, right: 0.104}        # PTE beta[3] column 2
-    opposite_turns: {left: 0.193, right: 0.033}   # PTE beta[3] column 1
-    side_right: {vph: 174, lanes: 1, length_m: 300, turns: {left: 0.448, right: 0.190}}  # PTE Demand[3][0], col 3
-    side_left:  {vph: 390, lanes: 2, length_m: 300, turns: {left: 0.423, right: 0.526}}  # PTE Demand[3][1], col 4
-  - name: Traverwood     # PTE index 2; T junction, side street on the north (= ego's right)
+    ego_turns: {left: 0.033, right: 0.193}
+    opposite_turns: {left: 0.104, right: 0.016}
+    side_right: {vph: 174, lanes: 1, length_m: 300, turns: {left: 0.190, right: 0.448}}  # north: Demand[3][0]
+    side_left:  {vph: 390, lanes: 2, length_m: 300, turns: {left: 0.526, right: 0.423}}  # south: Demand[3][1]
+  - name: Traverwood     # PTE index 2; T junction, side leg on the north (= ego's right). Turns: PTE beta[2]
     pos_m: 1925.0        # +410 m [ISSUE]
     main_green_s: 70.0
-    ego_turns: {left: 0.000, right: 0.031}        # PTE beta[2] column 2
-    opposite_turns: {left: 0.059, right: 0.000}   # PTE beta[2] column 1
-    side_right: {vph: 180, lanes: 1, length_m: 300, turns: {left: 0.378, right: 0.622}}  # PTE Demand[2][0], col 3
-  - name: Murfin         # PTE index 1; 4-leg
+    ego_turns: {left: 0.000, right: 0.059}
+    opposite_turns: {left: 0.031, right: 0.000}
+    side_right: {vph: 180, lanes: 1, length_m: 300, turns: {left: 0.622, right: 0.378}}  # north: Demand[2][0]
+  - name: Murfin         # PTE index 1; 4-leg. Turns: PTE beta[1]
     pos_m: 2790.0        # +865 m [ISSUE]
     main_green_s: 66.0
-    ego_turns: {left: 0.048, right: 0.024}        # PTE beta[1] column 2
-    opposite_turns: {left: 0.006, right: 0.040}   # PTE beta[1] column 1
-    side_right: {vph: 326, lanes: 1, length_m: 300, turns: {left: 0.595, right: 0.350}}  # PTE Demand[1][0], col 3
-    side_left:  {vph: 63, lanes: 1, length_m: 300, turns: {left: 0.603, right: 0.286}}   # PTE Demand[1][1], col 4
-  - name: Barton         # PTE index 0; T junction, side street on the north (= ego's right)
+    ego_turns: {left: 0.040, right: 0.006}
+    opposite_turns: {left: 0.024, right: 0.048}
+    side_right: {vph: 326, lanes: 1, length_m: 300, turns: {left: 0.350, right: 0.595}}  # north: Demand[1][0]
+    side_left:  {vph: 63, lanes: 1, length_m: 300, turns: {left: 0.286, right: 0.603}}   # south: Demand[1][1]
+  - name: Barton         # PTE index 0; T junction, side leg on the north (= ego's right). Turns: PTE beta[0]
     pos_m: 3825.0        # +1035 m [ISSUE]
     main_green_s: 70.0
-    ego_turns: {left: 0.000, right: 0.396}        # PTE beta[0] column 2
-    opposite_turns: {left: 0.181, right: 0.000}   # PTE beta[0] column 1
-    side_right: {vph: 200, lanes: 1, length_m: 300, turns: {left: 0.730, right: 0.270}}  # PTE Demand[0][1], col 3
-# Corridor entry volumes (veh/h). Ego direction: PTE gives 1112 veh/h westbound at Green; with the
-# through ratios above (product 0.2406) that yields ~1070 through vehicles in 4 h, below the
-# paper's 1531. We use 1590 veh/h, which makes the expected through count 1590 * 0.2406 * 4 h =
-# 1530 (the paper's), and agrees with the public 24 h counts (32-34k veh/day two-way, peak-hour
-# factor ~0.09-0.10, directional split ~0.55 -> 1600-1900 veh/h in the peak direction).
-ego_entry_vph: 1590.0
-opposite_entry_vph: 857.0     # PTE Demand[0][0], eastbound entry at Barton
+    ego_turns: {left: 0.000, right: 0.181}
+    opposite_turns: {left: 0.396, right: 0.000}
+    side_right: {vph: 200, lanes: 1, length_m: 300, turns: {left: 0.270, right: 0.730}}  # north: Demand[0][1]
+# Corridor entry volumes (veh/h). Ego direction (westbound, entering east of Green): PTE gives
+# 1112 veh/h, which with the through ratios above (product 0.4182) would put ~1860 vehicles on the
+# whole ego route in 4 h. The paper's simulation had 1531; we use 915 veh/h, the entry volume that
+# makes the expected through count 915 * 0.4182 * 4 h = 1531. 915 lies inside the +-30 % range
+# around 1112 that PTE itself samples its demand scenarios from.
+ego_entry_vph: 915.0
+opposite_entry_vph: 857.0     # PTE Demand[0][0], eastbound entry west of Barton
 demand_duration_s: 14400.0    # [PAPER] 4 h
 clearance_s: 900.0            # simulated after the demand ends so that late vehicles finish
 n_eco: 50                     # [PAPER] 50 eco-driving vehicles among the through vehicles

@@ -32,6 +32,8 @@ battery:                    # NiMH; INL test of a 2010 Prius pack (Gray and Shir
   r_chg_ohm: 0.44           # INL, charge resistance
   p_dis_max_w: 27000.0      # Gen3 pack rating, discharge
   p_chg_max_w: 25000.0      # Gen3 pack rating, charge
+  soc_bms_min: 0.2          # pack protection window the plant enforces (our assumption, no public
+  soc_bms_max: 0.9          # source): wider than the MPC's 0.4-0.8 so controller violations stay visible
 aux:                        # electrical accessory loads, ADVISOR / FASTSim
   base_w: 400.0
   blower_w: 200.0           # winter blower

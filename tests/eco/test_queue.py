@@ -25,11 +25,13 @@ def test_signal_timing_states_and_intervals():
     assert SIG.reds(-5.0, 120.0) == [(0.0, 40.0), (100.0, 140.0)]
 
 
-def test_signal_from_record_uses_offset_plus_red_onset():
-    rec = dict(name="B", pos_m=900.0, cycle_s=100.0, offset_s=22.0, red_onset_s=60.0,
+def test_signal_from_record_red_onset_includes_offset():
+    # traffic stage: main green starts at the offset (22 s), red onset = 22 + 55 + 5 = 82
+    rec = dict(name="B", pos_m=900.0, cycle_s=100.0, offset_s=22.0, red_onset_s=82.0,
                red_s=40.0, green_s=55.0, yellow_s=5.0)
     s = SignalTiming.from_record(rec)
     assert s.red_onset_s == 82.0 and s.state(82.0) == "r" and s.state(122.0) == "g"
+    assert s.state(22.0) == "g" and s.state(77.0) == "y"
     with pytest.raises(ConfigError, match="yellow_s"):
         SignalTiming.from_record({k: v for k, v in rec.items() if k != "yellow_s"})
 

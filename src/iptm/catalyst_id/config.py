@@ -112,13 +112,17 @@ class DriveSpec(Strict):
         return self
 
 
-class StandinConfig(Strict):
+class StandinModel(Strict):
+    """The stand-in catalyst model and its sensor (everything but the drive list)."""
     seed_offset: int = Field(ge=0)
     substeps: int = Field(ge=1, le=1000)
     exhaust: Exhaust
     pipe: Pipe
     monolith: Monolith
     sensor: Sensor
+
+
+class StandinConfig(StandinModel):
     drives: list[DriveSpec] = Field(min_length=2)
 
     @model_validator(mode="after")

@@ -7,8 +7,9 @@ from pathlib import Path
 from typing import Any, Mapping, Sequence
 
 import pandas as pd
+from pydantic import ValidationError
 
-from iptm.catalyst_id.config import PARAM_NAMES, CatalystIdConfig, FitConfig, MetricsConfig
+from iptm.catalyst_id.config import PARAM_NAMES, DriveSpec, FitConfig, MetricsConfig, StandinModel
 from iptm.catalyst_id.identify import identify, load_params, read_drive, vector_from_catalyst, write_params
 from iptm.catalyst_id.standin import STANDIN_LABEL, make_drive
 from iptm.catalyst_id.validate import validation_table
@@ -21,28 +22,36 @@ def _name(path: str | Path) -> str:
     return Path(path).stem
 
 
-def generate_standin_drive(cfg: Mapping[str, Any], drive_name: str, out: str | Path,
+def standin_model_slice(standin: Mapping[str, Any]) -> dict:
+    """The ``catalyst_id.standin`` config without its drive list (what one drive depends on)."""
+    return {k: v for k, v in standin.items() if k != "drives"}
+
+
+def generate_standin_drive(model: Mapping[str, Any], drive: Mapping[str, Any], index: int,
+                           seed: int, slices: Mapping[str, Any], out: str | Path,
                            trip_path: str | Path | None = None) -> pd.DataFrame:
-    """Write one stand-in drive (parquet). ``cfg`` holds the validated-able slices ``catalyst_id``,
-    ``vehicle``, ``conditions``, ``constraints``, ``plant``, ``baseline`` and ``seed``."""
-    from iptm.config import validate_group
+    """Write one SIMULATED stand-in drive (parquet).
+
+    ``model``: ``catalyst_id.standin`` without ``drives`` (:func:`standin_model_slice`); ``drive``:
+    one entry of its drive list, ``index`` its position (noise stream); ``slices``: the config
+    groups ``vehicle, conditions, constraints, plant, baseline`` (plain dicts)."""
+    from iptm.config import ConfigError, validate_group
     from iptm.io import read_parquet
 
-    cat: CatalystIdConfig = validate_group("catalyst_id", cfg["catalyst_id"])  # type: ignore[assignment]
-    names = [d.name for d in cat.standin.drives]
-    if drive_name not in names:
-        raise ValueError(f"unknown stand-in drive {drive_name!r}; configured: {names}")
-    idx = names.index(drive_name)
-    spec = cat.standin.drives[idx]
+    try:
+        mdl = StandinModel.model_validate(dict(model))
+        spec = DriveSpec.model_validate(dict(drive))
+    except ValidationError as err:
+        raise ConfigError(f"invalid catalyst_id.standin config: {err}") from None
     trip = None
     if spec.trip is not None:
         if trip_path is None:
-            raise ValueError(f"drive {drive_name!r} uses trip {spec.trip!r}: pass its path")
+            raise ValueError(f"drive {spec.name!r} uses trip {spec.trip!r}: pass its path")
         trip = read_parquet(trip_path, ["t_s", "v_mps"])
-    g = {k: validate_group(k, cfg[k]) for k in ("vehicle", "conditions", "constraints", "plant",
-                                                "baseline")}
-    df = make_drive(cat.standin, spec, idx, int(cfg["seed"]), g["vehicle"], g["conditions"],
-                    g["constraints"], g["plant"], g["baseline"], trip)
+    g = {k: validate_group(k, slices[k]) for k in ("vehicle", "conditions", "constraints", "plant",
+                                                   "baseline")}
+    df = make_drive(mdl, spec, index, int(seed), g["vehicle"], g["conditions"], g["constraints"],
+                    g["plant"], g["baseline"], trip)
     atomic_write_parquet(df, out)
     return df
 
@@ -90,4 +99,5 @@ def run_validate(params_path: str | Path, drive_paths: Sequence[str | Path], rol
     return table, pred
 
 
-__all__ = ["PARAM_NAMES", "STANDIN_LABEL", "generate_standin_drive", "run_identify", "run_validate"]
+__all__ = ["PARAM_NAMES", "STANDIN_LABEL", "generate_standin_drive", "run_identify", "run_validate",
+           "standin_model_slice"]

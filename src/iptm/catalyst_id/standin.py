@@ -29,7 +29,7 @@ import time
 import numpy as np
 import pandas as pd
 
-from iptm.catalyst_id.config import DriveSpec, StandinConfig
+from iptm.catalyst_id.config import DriveSpec, StandinModel
 from iptm.vehicle import models as m
 from iptm.vehicle.params import VehicleParams
 
@@ -41,7 +41,7 @@ STANDIN_LABEL = ("SIMULATED stand-in data: higher-fidelity lumped catalyst model
 OPERATING_COLUMNS = ["t_s", "v_mps", "omega_radps", "tau_nm", "engine_on", "t_amb_c"]
 
 
-def exhaust_flow(cfg: StandinConfig, vehicle: VehicleParams, omega_radps, tau_nm, engine_on):
+def exhaust_flow(cfg: StandinModel, vehicle: VehicleParams, omega_radps, tau_nm, engine_on):
     """Engine-out exhaust: (mass flow g/s, temperature C, fuel flow g/s) at the operating point."""
     on = np.asarray(engine_on, float)
     p_eng_w = np.maximum(np.asarray(omega_radps, float) * np.asarray(tau_nm, float), 0.0)
@@ -60,7 +60,7 @@ def _effectiveness(ha_w_per_k: float, mcp_w_per_k: float) -> float:
     return -math.expm1(-ha_w_per_k / mcp_w_per_k)
 
 
-def _rates(cfg: StandinConfig, lhv_j_per_kg: float, x, m_gps, t_eo_c, fuel_gps, v_mps, t_amb_c):
+def _rates(cfg: StandinModel, lhv_j_per_kg: float, x, m_gps, t_eo_c, fuel_gps, v_mps, t_amb_c):
     """Derivatives of (T_pipe, T_cat, T_sensor) and the gas temperature at the catalyst inlet."""
     t_pipe, t_cat, t_sens = x
     p, mo, ex = cfg.pipe, cfg.monolith, cfg.exhaust
@@ -83,7 +83,7 @@ def _rates(cfg: StandinConfig, lhv_j_per_kg: float, x, m_gps, t_eo_c, fuel_gps, 
     return np.array([d_pipe, d_cat, d_sens]), t_in
 
 
-def simulate_standin(cfg: StandinConfig, vehicle: VehicleParams, ops: pd.DataFrame,
+def simulate_standin(cfg: StandinModel, vehicle: VehicleParams, ops: pd.DataFrame,
                      t_cat0_c: float, t_pipe0_c: float, rng: np.random.Generator) -> pd.DataFrame:
     """Run the stand-in over operating points ``ops`` (OPERATING_COLUMNS, inputs held over
     [t_k, t_k+1)). Returns ``ops`` plus ``t_cat_c`` (as logged: lagged, noisy), ``t_cat_true_c``
@@ -168,7 +168,7 @@ def drive_operating_points(drive: DriveSpec, vehicle: VehicleParams, conditions,
     return simulate(vehicle, v, cond, constraints, ctrl, plant).trajectory
 
 
-def make_drive(cfg: StandinConfig, drive: DriveSpec, index: int, seed: int, vehicle: VehicleParams,
+def make_drive(cfg: StandinModel, drive: DriveSpec, index: int, seed: int, vehicle: VehicleParams,
                conditions, constraints, plant, baseline,
                trip: pd.DataFrame | None = None) -> pd.DataFrame:
     """One stand-in "logged" drive (drive file columns + t_cat_true_c, t_pipe_c, t_exh_in_c)."""

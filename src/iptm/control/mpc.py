@@ -73,7 +73,7 @@ OK_STATUS = {"Solve_Succeeded", "Solved_To_Acceptable_Level", "Feasible_Point_Fo
 
 
 def _stage_function(p: VehicleParams, p_aux_w: float, t_amb_c: float, heating: bool,
-                    p_on_w: float, cfg: MPCConfig) -> ca.Function:
+                    cfg: MPCConfig) -> ca.Function:
     """One stage: (x_dec, u, stage params) -> (x_next_dec, fuel g, P_eng kW, P_bat drawn kW)."""
     sm = cfg.smoothing
     xd = ca.SX.sym("x", NX)
@@ -82,7 +82,7 @@ def _stage_function(p: VehicleParams, p_aux_w: float, t_amb_c: float, heating: b
     dt, p_trac, v = sp[0], sp[1] * 1e3, sp[2]
     p_bat = u[0] * 1e3
     p_eng = p_trac + p_aux_w - p_bat
-    on = ops.step(p_eng - p_on_w, sm.engine_on_w)
+    on = ops.step(p_eng - sm.engine_on_center_w, sm.engine_on_w)
     p_eng_del = on * p_eng
     p_drawn = p_trac + p_aux_w - p_eng_del
     # keep the battery model's square root real during iterations (the limit itself is a constraint)
@@ -92,9 +92,11 @@ def _stage_function(p: VehicleParams, p_aux_w: float, t_amb_c: float, heating: b
     omega = m.engine_speed_radps(p, p_eng, sm.power_w)
     tau = m.engine_torque_nm(p, p_eng, sm.power_w)
 
+    f_warm = m.fuel_rate_warm_gps(p, p_eng, sm.power_w)
+
     def rhs(x):
         soc, t_cl, t_cat = x[0], x[1], x[2]
-        fuel = on * m.alpha(p, t_cl, sm.temp_c) * m.fuel_rate_warm_gps(p, p_eng, sm.power_w)
+        fuel = on * m.alpha(p, t_cl, sm.temp_c) * f_warm
         d_soc = m.soc_derivative(p, soc, p_soc)
         d_cl = m.coolant_derivative(p, t_cl, t_amb_c, v, p_eng_del, fuel, heating, sm.temp_c)
         d_cat = m.catalyst_derivative(p, t_cat, t_amb_c, v, omega, tau, on)
@@ -102,10 +104,13 @@ def _stage_function(p: VehicleParams, p_aux_w: float, t_amb_c: float, heating: b
 
     x = xd * X_SCALE
     k1, fuel0 = rhs(x)
-    k2, _ = rhs(x + 0.5 * dt * k1)
-    k3, _ = rhs(x + 0.5 * dt * k2)
-    k4, _ = rhs(x + dt * k3)
-    x_next = x + dt / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+    if cfg.integrator == "euler":
+        x_next = x + dt * k1
+    else:
+        k2, _ = rhs(x + 0.5 * dt * k1)
+        k3, _ = rhs(x + 0.5 * dt * k2)
+        k4, _ = rhs(x + dt * k3)
+        x_next = x + dt / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
     return ca.Function("stage", [xd, u, sp], [x_next / X_SCALE, fuel0 * dt, p_eng * 1e-3, p_drawn * 1e-3],
                        ["x", "u", "sp"], ["x_next", "fuel_g", "p_eng_kw", "p_drawn_kw"])
 
@@ -175,13 +180,14 @@ class MPCController:
         self.preview = preview
         self.p_aux_w = float(m.aux_power_w(vehicle, conditions.heating))
         self.soc_target = conditions.soc0 if soc_target is None else float(soc_target)
+        self.baseline = baseline
+        self.t_amb_c = conditions.t_amb_c
         self.rule = RuleBasedController(baseline, vehicle, self.soc_target)
         self.stats = MPCStats()
         self._cat_latched = False
         self._prev: _Solution | None = None
         self.last_preview: Preview | None = None
-        self.stage_fn = _stage_function(vehicle, self.p_aux_w, conditions.t_amb_c, conditions.heating,
-                                        plant.engine_on_min_w, cfg)
+        self.stage_fn = _stage_function(vehicle, self.p_aux_w, conditions.t_amb_c, conditions.heating, cfg)
         # long-stage capacities: from the first preview (with slack for a slower forecast)
         n_long0 = preview.at(0).n_long
         cap = max(int(math.ceil(n_long0 * 1.2)) + 1, cfg.min_long_stages)
@@ -250,6 +256,9 @@ class MPCController:
         else:
             opts.update({"structure_detection": "auto", "equality": eq, "fatrop": sub})
             opts.setdefault("expand", True)
+        if cfg.jit:
+            opts.update({"jit": True, "compiler": "shell",
+                         "jit_options": {"flags": ["-O1"], "verbose": False}})
         solver = ca.nlpsol(f"mpc{n}", cfg.solver, nlp, opts)
         b = self.p.battery
         lbx = np.zeros(nw); ubx = np.full(nw, np.inf)
@@ -306,13 +315,23 @@ class MPCController:
                        levels: np.ndarray):
         if self.cfg.warm_start and self._prev is not None:
             return self._shifted(nlp, sp, x0, t_now)
-        # cold: engine covers the demand plus a little charging (on everywhere), rolled out
+        # cold: roll the NLP's own model out under the rule-based controller (charge sustaining,
+        # thermally safe), slacks set to the violations of that rollout
         w0 = np.zeros(nlp.nw)
         x = x0 / X_SCALE
-        p_on = self.plant.engine_on_min_w + 4 * self.cfg.smoothing.engine_on_w
+        rule = RuleBasedController(self.baseline, self.p, self.soc_target)
+        on_prev, t = False, t_now
         for k in range(nlp.n):
+            y_phys = x * X_SCALE
             demand = sp[k, 1] * 1e3 + self.p_aux_w
-            p_eng = min(max(demand + 2000.0, p_on), self.p.engine.p_max_w)
+            st = PlantState(k, t, 0.0, sp[k, 2], float(y_phys[0]), float(y_phys[1]), float(y_phys[2]),
+                            on_prev, sp[k, 1] * 1e3, self.p_aux_w, self.t_amb_c)
+            r = rule.command(k, st)
+            if r.p_eng_w is not None:
+                p_eng = r.p_eng_w if r.engine_on else 0.0
+                on_prev = bool(r.engine_on)
+            else:
+                p_eng = demand - r.p_bat_w
             p_bat = np.clip(demand - p_eng, -self.p.battery.p_chg_max_w, self.p.battery.p_dis_max_w)
             u = np.array([p_bat * 1e-3, 0, 0, 0, 0])
             w0[nlp.xi[k]] = x
@@ -323,7 +342,10 @@ class MPCController:
             u[3] = max(levels[4] - y[2], 0.0)
             w0[nlp.ui[k]] = u
             x = np.clip(xn, X_LB, X_UB)
+            t += sp[k, 0]
         w0[nlp.xi[nlp.n]] = x
+        y = x * X_SCALE
+        w0[nlp.ui[nlp.n - 1][4]] = max(levels[5] - y[0], y[0] - levels[6], 0.0)
         return w0, np.zeros(nlp.nw), np.zeros(nlp.ng)
 
     def _shifted(self, nlp: _NLP, sp: np.ndarray, x0: np.ndarray, t_now: float):
@@ -378,7 +400,7 @@ class MPCController:
                 self.stats.infeasible += 1
             info.update(mpc_fallback="none", mpc_slack_max=slack, mpc_obj_g=float(res["f"]),
                         mpc_soc_end_pred=float(sol.x[-1, 0] * X_SCALE[0]))
-            return Command(p_bat_w=float(sol.u[0, 0] * 1e3), info=info)
+            return self._engine_command(float(sol.u[0, 0] * 1e3), state, info)
         return self._fallback(k, state, info)
 
     def _store(self, nlp: _NLP, res, w: np.ndarray, sp: np.ndarray, t_now: float) -> _Solution:
@@ -394,6 +416,13 @@ class MPCController:
         self._prev = sol
         return sol
 
+    def _engine_command(self, p_bat_w: float, state: PlantState, info: dict) -> Command:
+        """The plan's first battery power as the engine request it implies, with the on/off
+        decision of the NLP's indicator (on iff P_eng >= its centre)."""
+        p_eng = state.p_trac_w + state.p_aux_w - p_bat_w
+        on = p_eng >= self.cfg.smoothing.engine_on_center_w
+        return Command(p_eng_w=max(p_eng, 0.0) if on else 0.0, engine_on=bool(on), info=info)
+
     def _fallback(self, k: int, state: PlantState, info: dict) -> Command:
         fb = self.cfg.fallback
         prev = self._prev
@@ -402,7 +431,7 @@ class MPCController:
         if fb.policy == "shifted_plan" and prev is not None and state.t_s - prev.t_solved <= fb.max_plan_age:
             j = int(np.clip(np.searchsorted(prev.t_nodes, state.t_s + 0.5, side="right") - 1, 0, len(prev.u) - 1))
             kind = "shifted_plan"
-            cmd = Command(p_bat_w=float(prev.u[j, 0] * 1e3))
+            cmd = self._engine_command(float(prev.u[j, 0] * 1e3), state, {})
         if cmd is None:
             r = self.rule.command(k, state)
             cmd = Command(p_eng_w=r.p_eng_w, engine_on=r.engine_on) if r.p_eng_w is not None else Command(p_bat_w=r.p_bat_w)

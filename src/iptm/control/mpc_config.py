@@ -10,7 +10,8 @@ from iptm.config.schema import Strict
 
 class Smoothing(Strict):
     """Widths of the smooth approximations the NLP uses (the plant always switches exactly)."""
-    engine_on_w: float = Field(gt=0)      # logistic on-indicator width around the plant threshold, W
+    engine_on_center_w: float = Field(gt=0)  # engine on iff P_eng >= this (NLP: logistic centre), W
+    engine_on_w: float = Field(gt=0)      # logistic on-indicator width, W
     power_w: float = Field(gt=0)          # kinks of the OOL tables (speed, torque, fuel) in P_eng, W
     temp_c: float = Field(gt=0)           # kinks in T_cl (alpha, heater on/off, thermostat), C
 
@@ -46,6 +47,8 @@ class MPCConfig(Strict):
     h_r: int = Field(ge=1, le=120)          # short receding horizon, steps of dt1_s
     dt1_s: float = Field(gt=0)              # short-range step (paper: 1 s)
     dt2_s: float = Field(gt=0)              # long-range step (paper: 10 s)
+    integrator: Literal["euler", "rk4"]   # one step per stage, inputs held
+    jit: bool                               # compile the NLP functions to C (needs a C compiler)
     min_long_stages: int = Field(ge=1)      # smallest long-horizon capacity of a prebuilt NLP
     bucket_factor: float = Field(gt=1)      # prebuilt capacities shrink by this factor
     smoothing: Smoothing

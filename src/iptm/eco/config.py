@@ -59,6 +59,7 @@ class Glosa(Strict):
     range_m: float = Field(gt=0, le=5000)
     max_speedfactor: float = Field(ge=1, le=2)
     min_speed_mps: float = Field(ge=0, le=30)
+    use_queue: bool
 
 
 class Metrics(Strict):

@@ -71,18 +71,18 @@ class SignalTiming:
 
     @classmethod
     def from_record(cls, rec: Mapping) -> "SignalTiming":
-        """From one entry of ``RES/traffic/signals.json`` (docs/interfaces.md): ``red_onset_s`` is
-        the red onset within the cycle counted from the tlLogic offset, so the absolute red onsets
-        are ``offset_s + red_onset_s + n cycle_s``."""
-        try:
-            return cls(name=str(rec["name"]), pos_m=float(rec["pos_m"]), cycle_s=float(rec["cycle_s"]),
-                       red_onset_s=float(rec["offset_s"]) + float(rec["red_onset_s"]),
-                       red_s=float(rec["red_s"]), green_s=float(rec["green_s"]),
-                       yellow_s=float(rec["yellow_s"]))
-        except KeyError as err:
-            raise ConfigError(f"signal record {dict(rec)!r} lacks key {err.args[0]!r}; required: "
-                              "name, pos_m, cycle_s, offset_s, red_onset_s, red_s, green_s, "
-                              "yellow_s") from None
+        """From one entry of ``RES/traffic/signals.json``'s ``intersections`` list. There
+        ``red_onset_s`` is the time of the ego direction's red onset within the cycle with the
+        tlLogic offset already included (``(offset_s + green_s + yellow_s) mod cycle_s``: the main
+        green starts at the offset), so the absolute red onsets are ``red_onset_s + n cycle_s``."""
+        keys = ("name", "pos_m", "cycle_s", "red_onset_s", "red_s", "green_s", "yellow_s")
+        missing = [k for k in keys if k not in rec]
+        if missing:
+            raise ConfigError(f"signal record {dict(rec)!r} lacks {missing}; required: "
+                              f"{', '.join(keys)}")
+        return cls(name=str(rec["name"]), pos_m=float(rec["pos_m"]), cycle_s=float(rec["cycle_s"]),
+                   red_onset_s=float(rec["red_onset_s"]), red_s=float(rec["red_s"]),
+                   green_s=float(rec["green_s"]), yellow_s=float(rec["yellow_s"]))
 
     def phase_s(self, t_s: float) -> float:
         """Time since the last red onset, in [0, cycle_s)."""

@@ -101,7 +101,9 @@ def resolve_command(p: VehicleParams, plant: PlantSettings, cmd: Command, p_trac
         on = bool(cmd.engine_on) if cmd.engine_on is not None else p_eng > 0
     p_eng = min(max(p_eng, 0.0), e.p_max_w) if on else 0.0
     p_bat = p_trac_w + p_aux_w - p_eng
-    p_dis_max = float(m.battery_power_max_w(p, soc))
+    # pack protection: no discharge below the BMS window, no charge above it
+    p_dis_max = float(m.battery_power_max_w(p, soc)) if soc > b.soc_bms_min else 0.0
+    p_chg_max = b.p_chg_max_w if soc < b.soc_bms_max else 0.0
     shortfall = 0.0
     if p_bat > p_dis_max:  # the battery cannot deliver: the engine must (start and) help
         need = p_bat - p_dis_max
@@ -113,8 +115,8 @@ def resolve_command(p: VehicleParams, plant: PlantSettings, cmd: Command, p_trac
         p_eng = p_eng_new
         overrides.append("battery_discharge_limit")
     p_bat = p_trac_w + p_aux_w - p_eng - shortfall
-    if p_bat < -b.p_chg_max_w:  # too much charging: throttle the engine first, then regeneration
-        excess = -b.p_chg_max_w - p_bat
+    if p_bat < -p_chg_max:  # too much charging: throttle the engine first, then regeneration
+        excess = -p_chg_max - p_bat
         cut = min(excess, p_eng)
         p_eng -= cut
         excess -= cut

@@ -124,9 +124,11 @@ def soc_derivative(p: VehicleParams, soc, p_bat_w, smooth: float | None = None):
 
 
 def battery_power_max_w(p: VehicleParams, soc):
-    """Largest terminal power the pack can deliver: rating, or the U^2/(4R) matching limit."""
+    """Largest terminal power the pack can deliver: its rating, or 80 % of the matched-load limit
+    U^2/(4R) (terminal voltage stays above ~0.72 U_oc, and Eq. 2's square root stays real while
+    SOC falls within the step)."""
     u = open_circuit_voltage_v(p, soc)
-    return np.minimum(p.battery.p_dis_max_w, 0.999 * u**2 / (4 * p.battery.r_dis_ohm))
+    return np.minimum(p.battery.p_dis_max_w, 0.8 * u**2 / (4 * p.battery.r_dis_ohm))
 
 
 # --- coolant (Eq. 3) ----------------------------------------------------------------------------

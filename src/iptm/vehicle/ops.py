@@ -15,8 +15,8 @@ import numpy as np
 _CASADI_TYPES = (ca.SX, ca.MX, ca.DM)
 
 
-def is_symbolic(*xs: Any) -> bool:
-    return any(isinstance(x, _CASADI_TYPES) for x in xs)
+def is_symbolic(x: Any) -> bool:
+    return isinstance(x, _CASADI_TYPES)
 
 
 def sqrt(x):
@@ -60,6 +60,8 @@ def piecewise_linear(x, xs: Sequence[float], ys: Sequence[float], smooth: float 
     """Piecewise-linear interpolant through (xs, ys), extrapolated linearly beyond both ends,
     written as a sum of ramps so that it is one expression for every backend:
     y = y0 + s0 (x - x0) + sum_k (s_k - s_{k-1}) max(x - x_k, 0)."""
+    if smooth is None and not is_symbolic(x):
+        return _interp_extrapolate(x, xs, ys)
     xs = np.asarray(xs, float)
     ys = np.asarray(ys, float)
     slopes = np.diff(ys) / np.diff(xs)
@@ -67,3 +69,15 @@ def piecewise_linear(x, xs: Sequence[float], ys: Sequence[float], smooth: float 
     for k in range(1, len(slopes)):
         y = y + (slopes[k] - slopes[k - 1]) * relu(x - xs[k], smooth)
     return y
+
+
+def _interp_extrapolate(x, xs, ys):
+    """Numeric fast path of piecewise_linear (same values): np.interp with linear extrapolation."""
+    xs = np.asarray(xs, float)
+    ys = np.asarray(ys, float)
+    xa = np.asarray(x, float)
+    y = np.interp(xa, xs, ys)
+    lo, hi = xa < xs[0], xa > xs[-1]
+    y = np.where(lo, ys[0] + (ys[1] - ys[0]) / (xs[1] - xs[0]) * (xa - xs[0]), y)
+    y = np.where(hi, ys[-1] + (ys[-1] - ys[-2]) / (xs[-1] - xs[-2]) * (xa - xs[-1]), y)
+    return float(y) if np.ndim(x) == 0 else y

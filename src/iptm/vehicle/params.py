@@ -63,9 +63,13 @@ class Battery(Strict):
     r_chg_ohm: float = Field(gt=0)
     p_dis_max_w: float = Field(gt=0)
     p_chg_max_w: float = Field(gt=0)
+    soc_bms_min: float = Field(ge=0, le=1)
+    soc_bms_max: float = Field(ge=0, le=1)
 
     @model_validator(mode="after")
     def _table(self):
+        if not self.soc_bms_min < self.soc_bms_max:
+            raise ValueError(f"soc_bms_min={self.soc_bms_min} must be below soc_bms_max={self.soc_bms_max}")
         if len(self.u_oc_v) != len(self.soc_grid):
             raise ValueError(f"u_oc_v has {len(self.u_oc_v)} entries, soc_grid has {len(self.soc_grid)}")
         if any(b <= a for a, b in zip(self.soc_grid, self.soc_grid[1:])):

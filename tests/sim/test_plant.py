@@ -1,0 +1,124 @@
+"""Plant simulator: closed forms, balances, re-integration from the trajectory, limits."""
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from iptm.control.rule_based import RuleBasedController
+from iptm.sim.cycles import load_cycle
+from iptm.sim.plant import TRAJECTORY_COLUMNS, Command, simulate
+from iptm.vehicle import models as m
+
+
+class Fixed:
+    """A controller that always sends the same command."""
+    def __init__(self, **kw):
+        self.kw = kw
+
+    def command(self, k, state):
+        return Command(**self.kw)
+
+
+@pytest.fixture(scope="module")
+def udds_run(setup, baseline_params):
+    tr = load_cycle("udds")
+    ctl = RuleBasedController(baseline_params, setup.vehicle, setup.conditions.soc0)
+    return simulate(setup.vehicle, tr.v_mps.to_numpy(), setup.conditions, setup.constraints, ctl, setup.plant)
+
+
+def test_columns_and_terminal_row(udds_run):
+    t = udds_run.trajectory
+    assert list(t.columns[: len(TRAJECTORY_COLUMNS)]) == TRAJECTORY_COLUMNS
+    assert len(t) == 1370 and np.allclose(np.diff(t.t_s), 1.0)
+    last = t.iloc[-1]
+    assert last.fuel_gps == 0 and last.p_bat_w == 0 and not last.engine_on
+
+
+def test_fuel_integral_equals_summary(udds_run):
+    assert udds_run.trajectory.fuel_gps.sum() * 1.0 == pytest.approx(udds_run.summary["fuel_g"], rel=1e-12)
+
+
+def test_bus_power_balance(udds_run, setup):
+    t = udds_run.trajectory.iloc[:-1]
+    aux = m.aux_power_w(setup.vehicle, setup.conditions.heating)
+    assert np.allclose(t.p_bat_w, t.p_trac_w - t.p_eng_w + aux, atol=1e-6)
+
+
+def test_coolant_energy_balance(udds_run, setup):
+    """Sum of the heat flows over the run equals M C (T_end - T_0)."""
+    h, t = udds_run.heat, udds_run.trajectory
+    net = (h.q_fuel_j - h.p_eng_j - h.q_exh_j - h.q_air_j - h.q_heat_j).sum()
+    mc = setup.vehicle.thermal.m_c_j_per_k
+    assert net == pytest.approx(mc * (t.t_cl_c.iloc[-1] - t.t_cl_c.iloc[0]), rel=1e-9, abs=1e-3)
+    # and the fuel heat is LHV times the fuel of each step
+    assert np.allclose(h.q_fuel_j, 43.0e6 * t.fuel_gps.iloc[:-1].to_numpy() * 1e-3, rtol=1e-12)
+    # the heater draws 3 kW exactly while T_cl > 40 C (the run stays above 40 C)
+    assert (t.t_cl_c > 40).all() and h.q_heat_j.sum() == pytest.approx(3000.0 * (len(t) - 1), rel=1e-9)
+
+
+def test_reintegration_of_eq2_and_eq6_matches_columns(udds_run, vehicle):
+    """Independent integration of Eq. 2 (SOC) and Eq. 6 (T_cat) from the trajectory's own
+    input columns, held over each second, reproduces the simulator's soc and t_cat_c."""
+    t = udds_run.trajectory
+    c = vehicle.catalyst
+    u = np.interp  # U_oc table lookup written out independently of iptm.vehicle
+    grid, uoc = vehicle.battery.soc_grid, vehicle.battery.u_oc_v
+    soc, tcat = [t.soc.iloc[0]], [t.t_cat_c.iloc[0]]
+    for k in range(len(t) - 1):
+        r = t.iloc[k]
+        res_ohm = 0.42 if r.p_bat_w > 0 else 0.44
+
+        def rhs(_, y, r=r, res_ohm=res_ohm):
+            uo = u(y[0], grid, uoc)
+            dsoc = -(uo - math.sqrt(uo**2 - 4 * res_ohm * r.p_bat_w)) / (2 * res_ohm * 6.5 * 3600)
+            dT = y[1] - r.t_amb_c
+            if r.engine_on:
+                w, tq = r.omega_radps, r.tau_nm
+                dcat = ((c.a1 + c.a2 * r.v_mps) * dT + c.a3 * w + c.a4 * w**2 + c.a5 * tq
+                        + c.a6 * tq**2 + c.a7 * w**2 * tq + c.a8)
+            else:
+                dcat = c.b1 * dT + c.b2
+            return [dsoc, dcat]
+        y = solve_ivp(rhs, (0, 1), [soc[-1], tcat[-1]], rtol=1e-10, atol=1e-12).y[:, -1]
+        soc.append(y[0])
+        tcat.append(y[1])
+    assert np.max(np.abs(np.array(soc) - t.soc)) < 1e-7
+    assert np.max(np.abs(np.array(tcat) - t.t_cat_c)) < 1e-4
+
+
+def test_constant_power_discharge_closed_form(setup):
+    """Flat U_oc: SOC falls linearly at I/C with I from the quadratic of Eq. 2."""
+    veh = setup.vehicle.model_copy(update={"battery": setup.vehicle.battery.model_copy(
+        update={"u_oc_v": [216.0] * 11})})
+    v = np.full(201, 15.0)
+    res = simulate(veh, v, setup.conditions, setup.constraints,
+                   Fixed(p_eng_w=0.0, engine_on=False), setup.plant)
+    p_bat = res.trajectory.p_bat_w.iloc[0]
+    f = 81.3 + 2.94 * 15 + 0.307 * 225
+    assert p_bat == pytest.approx(f * 15 / 0.9 + 680.0)
+    i = (216.0 - math.sqrt(216.0**2 - 4 * 0.42 * p_bat)) / (2 * 0.42)
+    assert res.summary["soc_end"] == pytest.approx(0.6 - 200 * i / (6.5 * 3600), abs=1e-12)
+
+
+@pytest.mark.parametrize("cmd", [dict(p_bat_w=1e6), dict(p_bat_w=-1e6), dict(p_eng_w=1e6, engine_on=True),
+                                 dict(p_eng_w=-5e3, engine_on=True)])
+def test_limits_never_exceeded(setup, cmd):
+    tr = load_cycle("us06")
+    res = simulate(setup.vehicle, tr.v_mps.to_numpy()[:300], setup.conditions, setup.constraints,
+                   Fixed(**cmd), setup.plant)
+    t = res.trajectory
+    assert t.p_bat_w.max() <= 27000 + 1e-6 and t.p_bat_w.min() >= -25000 - 1e-6
+    assert t.p_eng_w.max() <= 73000 + 1e-6 and t.p_eng_w.min() >= 0
+    assert res.summary["plant_overrides"]  # the plant says when it overrode the controller
+
+
+def test_bad_speed_trace_is_rejected(setup):
+    with pytest.raises(ValueError, match="speeds must be finite and >= 0"):
+        simulate(setup.vehicle, np.array([0.0, -1.0, 2.0]), setup.conditions, setup.constraints,
+                 Fixed(p_bat_w=0.0), setup.plant)
+
+
+def test_command_needs_exactly_one_request():
+    with pytest.raises(ValueError, match="exactly one"):
+        Command(p_bat_w=1.0, p_eng_w=2.0)
