@@ -30,6 +30,9 @@ planner:
   solver: daqp               # CasADi conic plugin for the QP (daqp ~5 ms, qpoases ~12 ms per plan here)
 control:
   replan_period_s: 1.0       # replanning rate (new BSM/SPaT every second)
+  replan_tol_pos_m: 1.0      # ... but the plan in force is kept while the vehicle is within this of it,
+  replan_tol_speed_mps: 0.3  #     and this in speed, and its green windows have not moved (0 = always re-solve)
+  replan_max_age_s: 10.0     #     and it is younger than this
   v2i_range_m: 600.0         # SPaT received within this distance of a stop line
 glosa:                       # SUMO device.glosa (sumo.dlr.de/docs/Simulation/GLOSA.html)
   range_m: 300.0             # device.glosa.range; same as the DSRC range above (SUMO default 100 m)

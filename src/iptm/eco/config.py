@@ -52,6 +52,9 @@ class Planner(Strict):
 
 class Control(Strict):
     replan_period_s: float = Field(gt=0, le=60)
+    replan_tol_pos_m: float = Field(ge=0, le=50)
+    replan_tol_speed_mps: float = Field(ge=0, le=10)
+    replan_max_age_s: float = Field(ge=0, le=600)
     v2i_range_m: float = Field(gt=0, le=5000)
 
 

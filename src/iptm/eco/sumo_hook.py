@@ -35,6 +35,12 @@ PLAN_COLUMNS = ["veh_id", "t_abs_s", "k", "v_mps"]
 QUEUE_EST_COLUMNS = ["t_s", "lane_id", "signal", "est_now_m", "est_pred_m", "horizon_s"]
 
 
+def _windows_key(wins, v_allow: float, res_s: float = 0.5) -> tuple:
+    """Hashable summary of the windows a plan is made for (times rounded to ``res_s``)."""
+    return (round(v_allow, 2),) + tuple(
+        (s.name,) + tuple((round(lo / res_s), round(hi / res_s)) for lo, hi in w) for s, w in wins)
+
+
 class EcoDrivingHook(StepHook):
     """Drives ``net_info.eco_ids`` (``control="all"``) or only ``net_info.switched_ids``
     (``control="switched"``) with eco-trajectory plans."""
@@ -60,6 +66,8 @@ class EcoDrivingHook(StepHook):
         self.n_stop_plans = 0
         self.n_slack_plans = 0
         self._last_replan = -math.inf
+        self._keys: dict[str, tuple] = {}
+        self.n_kept = 0
 
     # -- protocol ----------------------------------------------------------------------------
     def on_start(self, sim: Any, net_info: Any) -> None:
@@ -136,12 +144,19 @@ class EcoDrivingHook(StepHook):
                     ego_id=vid, max_intersections=self.pprm.max_intersections)
                 wins = [(s, w) for s, w in wins if s.pos_m - x0 <= self.cfg.control.v2i_range_m]
                 v_allow = float(sim.vehicle.getAllowedSpeed(vid))
-                plan = self.planner.plan(t_s, x0, v0, wins, v_max_mps=v_allow)
+                key = _windows_key(wins, v_allow)
+                old = self.plans.get(vid)
+                if old is not None and self._still_valid(old, self._keys.get(vid), key, wins, t_s,
+                                                         x0, v0):
+                    self.n_kept += 1
+                else:
+                    plan = self.planner.plan(t_s, x0, v0, wins, v_max_mps=v_allow)
+                    self.n_plans += 1
+                    self.n_stop_plans += plan.stops
+                    self.n_slack_plans += plan.slack_max_m > 0.5
+                    self.plans[vid] = plan
+                    self._keys[vid] = key
                 self.plan_wall_s += time.perf_counter() - p0
-                self.n_plans += 1
-                self.n_stop_plans += plan.stops
-                self.n_slack_plans += plan.slack_max_m > 0.5
-                self.plans[vid] = plan
             plan = self.plans[vid]
             sim.vehicle.setSpeed(vid, max(0.0, plan.speed_at(t_s + self.dt)))
             if vid in self.record_ids and abs(t_s - round(t_s)) < 1e-9:
@@ -155,6 +170,30 @@ class EcoDrivingHook(StepHook):
         if self.n_plans and self.n_plans % 20000 == 0 and replan:
             log.info("eco hook: %d plans, %.2f ms per plan", self.n_plans,
                      1e3 * self.plan_wall_s / self.n_plans)
+
+    def _still_valid(self, plan: Plan, old_key: tuple | None, key: tuple, wins: list, t_s: float,
+                     x0: float, v0: float) -> bool:
+        """Event-triggered replanning: the plan in force is kept while the vehicle tracks it
+        (position and speed within tolerance, age below the limit) and the new data does not
+        invalidate it: the windows are unchanged, or (for a plan that crosses) each planned
+        crossing within the plan still falls inside a new green window of that signal."""
+        c = self.cfg.control
+        if old_key is None or t_s - plan.t0_s > c.replan_max_age_s:
+            return False
+        if not (abs(plan.position_at(t_s) - x0) <= c.replan_tol_pos_m
+                and abs(plan.speed_at(t_s) - v0) <= c.replan_tol_speed_mps):
+            return False
+        if old_key == key:
+            return True
+        if plan.stops or old_key[0] != key[0]:
+            return False
+        for sig, w in wins:
+            if sig.pos_m > plan.x_m[-1]:
+                continue                      # beyond the plan: the next replans handle it
+            tc = float(np.interp(sig.pos_m, plan.x_m, plan.t_s))
+            if not any(lo <= tc <= hi for lo, hi in w):
+                return False
+        return True
 
     def _estimate_queues(self, snap: Snapshot, edges: list[str], t_s: float) -> None:
         h = self.cfg.metrics.validation_horizon_s
@@ -175,9 +214,9 @@ class EcoDrivingHook(StepHook):
                 self._queue_rows.append((t_s, lane_id, sig.name, now, fut, h))
 
     def on_end(self, sim: Any) -> None:
-        log.info("eco hook: %d plans (%.2f ms each, %.1f s total), %d stop plans, %d with slack; "
-                 "hook total %.1f s", self.n_plans,
-                 1e3 * self.plan_wall_s / max(self.n_plans, 1), self.plan_wall_s,
+        log.info("eco hook: %d plans solved, %d kept (still valid), planning %.1f s (%.2f ms per "
+                 "solve), %d stop plans, %d with slack; hook total %.1f s", self.n_plans,
+                 self.n_kept, self.plan_wall_s, 1e3 * self.plan_wall_s / max(self.n_plans, 1),
                  self.n_stop_plans, self.n_slack_plans, self.hook_wall_s)
 
     # -- results -------------------------------------------------------------------------------
@@ -191,4 +230,4 @@ class EcoDrivingHook(StepHook):
         return {"n_plans": self.n_plans, "plan_wall_s": round(self.plan_wall_s, 3),
                 "plan_ms_mean": round(1e3 * self.plan_wall_s / max(self.n_plans, 1), 3),
                 "hook_wall_s": round(self.hook_wall_s, 3), "n_stop_plans": self.n_stop_plans,
-                "n_plans_with_slack": self.n_slack_plans}
+                "n_plans_with_slack": self.n_slack_plans, "n_plans_kept": self.n_kept}
