@@ -19,7 +19,8 @@ fit:
     a7: {lo: null, hi: null}
     a8: {lo: null, hi: null}
     b1: {lo: null, hi: -1.0e-5} # engine-off cooling strictly stable (time constant < 28 h); Appendix -1.0e-3
-    b2: {lo: null, hi: null}
+    b2: {lo: null, hi: 0.0}     # engine off there is no heat source: at T_cat = T_amb, T_cat' = b2 <= 0
+                                # (Appendix -0.200)
 metrics:
   normalize_by: mean_abs  # normalized MAE = MAE / mean |measured T_cat|; our reading of Table 1
                           # (14.9 C / 3.6 % = 414 C, 5.6 C / 1.2 % = 467 C: the drives' mean temperatures)
