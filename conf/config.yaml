@@ -8,8 +8,13 @@ defaults:
   - plant: default
   - baseline: load_leveling
   - cycle: udds
+  - case: paper
+  - sweep: paper
   - eco: default
   - catalyst_id: default
+  - traffic: plymouth
+  - ego: paper
+  - forecast: paper
   - _self_
 
 seed: 0   # master seed; every random stream derives from it

@@ -1,0 +1,40 @@
+# iptm pipeline: config -> traffic -> bins -> ego trips -> runs -> tables -> figures and checks.
+# Rules only; the science is in src/iptm, one thin script per rule in workflow/scripts.
+#
+#   snakemake -j2 all
+#   snakemake -j2 all --config 'overrides=["sweep=bins_all","mpc.h_r=10"]'
+#   snakemake -j2 all --config results_dir=results_cold 'overrides=["conditions=cold_start"]'
+from pathlib import Path
+
+from iptm.config import load_config
+from iptm.pipeline.sweep import RunSpec, expand
+
+OVERRIDES = list(config.get("overrides", []))
+CFG = load_config(OVERRIDES, config_dir=Path(workflow.basedir) / "conf")  # composed and validated
+RES = str(config.get("results_dir", "results"))
+SRC = Path(workflow.basedir) / "src" / "iptm"
+
+
+def code(*packages):
+    """The src/iptm files a rule's outcome depends on, as inputs (Snakemake does not track imported
+    modules): a change in any of them reruns the rule. Top-level modules (io.py) always count."""
+    files = sorted(str(p) for p in SRC.glob("*.py"))
+    for pkg in packages:
+        files += sorted(str(p) for p in (SRC / pkg).rglob("*.py"))
+    return files
+
+
+def slices(*groups):
+    """Only the config groups a rule uses, for params: a change elsewhere does not rerun it."""
+    return {g: CFG[g] for g in groups}
+
+
+include: "workflow/rules/cycle.smk"
+include: "workflow/rules/catalyst.smk"
+
+
+rule all:
+    default_target: True
+    input:
+        rules.cycle_figure.output,
+        rules.catalyst_figure.output,
