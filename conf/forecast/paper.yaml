@@ -8,3 +8,4 @@ min_projection_speed_mps: 1.0 # our choice: floor for projecting the arrival fro
 std_ddof: 0                   # population standard deviation over the bin's members
 include_eco: true             # paper: all CVs on the ego route (eco ones included) feed the bins
 min_members: 3                # a bin profile from fewer trips is refused
+plot_min_n: 10                # figure only: a profile's tail with fewer trips is not drawn

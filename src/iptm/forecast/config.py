@@ -18,4 +18,5 @@ class ForecastConfig(Strict):
                           "queue at the range start would otherwise never arrive)")
     std_ddof: int = Field(ge=0, le=1, description="0: population std, 1: sample std")
     include_eco: bool = Field(description="eco vehicles' trips enter the bin profiles")
-    min_members: int = Field(ge=1, description="a bin with fewer complete trips is an error")
+    min_members: int = Field(ge=1, description="a forecast from fewer trips is an error")
+    plot_min_n: int = Field(ge=1, description="profile figure: samples with fewer trips are not drawn")

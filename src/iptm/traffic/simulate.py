@@ -192,8 +192,9 @@ def run_simulation(cfg: TrafficConfig, net_dir: Path | str, signals: dict[str, A
                 next_log += cfg.progress_every_s
             if t >= t_end - 1e-9:
                 break
-            if t >= cfg.demand_duration_s and sim.simulation.getMinExpectedNumber() == 0:
-                break
+            if t >= cfg.demand_duration_s and (len(arrived | teleported) >= n_thr
+                                               or sim.simulation.getMinExpectedNumber() == 0):
+                break           # every through vehicle is done: the rest does not matter
         for h in hooks:
             h.on_end(sim)
         t_last = sim.simulation.getTime()

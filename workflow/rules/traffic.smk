@@ -1,0 +1,127 @@
+# Traffic stage: SUMO corridor from config -> 4 h CV trajectories -> arrival-phase bins -> egos.
+# Files and columns: docs/interfaces.md. Library: iptm.traffic.stage.
+
+EGO_BINS = list(CFG["ego"]["bins"])
+
+
+rule traffic_network:
+    """Plain-XML corridor + netconvert + fixed-time signal programs + seeded demand."""
+    input:
+        code=code("traffic", "config"),
+    output:
+        network=directory(f"{RES}/traffic/network"),
+        signals=f"{RES}/traffic/signals.json",
+    params:
+        traffic=CFG["traffic"],
+    log:
+        f"{RES}/logs/traffic_network.log",
+    benchmark:
+        f"{RES}/benchmarks/traffic_network.tsv"
+    resources:
+        runtime=5,
+        mem_mb=1000,
+    script:
+        "../scripts/traffic_network.py"
+
+
+rule traffic_simulate:
+    """libsumo stepping loop over the whole demand; 1 Hz trajectories of the ego-route vehicles."""
+    input:
+        network=rules.traffic_network.output.network,
+        signals=rules.traffic_network.output.signals,
+        code=code("traffic", "config"),
+    output:
+        trajectories=f"{RES}/traffic/trajectories.parquet",
+        summary=f"{RES}/traffic/sim_summary.json",
+    params:
+        traffic=CFG["traffic"],
+    log:
+        main=f"{RES}/logs/traffic_simulate.log",
+        sumo=f"{RES}/logs/traffic_simulate_sumo.log",
+    benchmark:
+        f"{RES}/benchmarks/traffic_simulate.tsv"
+    resources:
+        runtime=15,
+        mem_mb=3000,
+    script:
+        "../scripts/traffic_simulate.py"
+
+
+rule traffic_bins:
+    """Predicted arrival at intersection 1, phase, bin; per-bin 1 Hz mean/std speed profiles."""
+    input:
+        trajectories=rules.traffic_simulate.output.trajectories,
+        summary=rules.traffic_simulate.output.summary,
+        signals=rules.traffic_network.output.signals,
+        code=code("forecast", "config"),
+    output:
+        arrivals=f"{RES}/bins/arrivals.parquet",
+        profiles=f"{RES}/bins/profiles.parquet",
+    params:
+        forecast=CFG["forecast"],
+    log:
+        f"{RES}/logs/traffic_bins.log",
+    benchmark:
+        f"{RES}/benchmarks/traffic_bins.tsv"
+    resources:
+        runtime=10,
+        mem_mb=3000,
+    script:
+        "../scripts/traffic_bins.py"
+
+
+rule traffic_egos:
+    """Ego of each configured bin: ego.json, its normal 1 Hz trip, its bin forecast (ego excluded)."""
+    input:
+        trajectories=rules.traffic_simulate.output.trajectories,
+        summary=rules.traffic_simulate.output.summary,
+        arrivals=rules.traffic_bins.output.arrivals,
+        code=code("traffic", "forecast", "config"),
+    output:
+        ego=expand(f"{RES}/ego/bin{{b}}/ego.json", b=EGO_BINS),
+        trip=expand(f"{RES}/ego/bin{{b}}/trip_normal.parquet", b=EGO_BINS),
+        forecast=expand(f"{RES}/ego/bin{{b}}/forecast.parquet", b=EGO_BINS),
+    params:
+        ego=CFG["ego"],
+        forecast=CFG["forecast"],
+        traffic=CFG["traffic"],
+        ego_root=f"{RES}/ego",
+    log:
+        f"{RES}/logs/traffic_egos.log",
+    benchmark:
+        f"{RES}/benchmarks/traffic_egos.tsv"
+    resources:
+        runtime=10,
+        mem_mb=3000,
+    script:
+        "../scripts/traffic_egos.py"
+
+
+rule traffic_figures:
+    """Binned speed profiles (10 panels + aggregated), corridor map, ego trips over forecasts."""
+    input:
+        profiles=rules.traffic_bins.output.profiles,
+        signals=rules.traffic_network.output.signals,
+        network=rules.traffic_network.output.network,
+        trip=rules.traffic_egos.output.trip,
+        forecast=rules.traffic_egos.output.forecast,
+        code=code("report"),
+    output:
+        profiles_png=f"{RES}/figures/binned_speed_profiles.png",
+        profiles_pdf=f"{RES}/figures/binned_speed_profiles.pdf",
+        map_png=f"{RES}/figures/corridor_map.png",
+        map_pdf=f"{RES}/figures/corridor_map.pdf",
+        egos_png=f"{RES}/figures/ego_trips_normal.png",
+        egos_pdf=f"{RES}/figures/ego_trips_normal.pdf",
+    params:
+        forecast=CFG["forecast"],
+        bins=EGO_BINS,
+    log:
+        f"{RES}/logs/traffic_figures.log",
+    benchmark:
+        f"{RES}/benchmarks/traffic_figures.tsv"
+    resources:
+        runtime=5,
+        mem_mb=2000,
+    script:
+        "../scripts/traffic_figures.py"

@@ -1,0 +1,13 @@
+"""Rule traffic_egos: the ego of each configured bin, its normal trip and its forecast."""
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).parent))
+from _common import setup_logging  # noqa: E402
+
+from iptm.traffic.stage import egos  # noqa: E402
+
+setup_logging(snakemake)  # noqa: F821
+p = snakemake.params  # noqa: F821
+egos(p.ego, p.forecast, p.traffic, snakemake.input.trajectories, snakemake.input.summary,  # noqa: F821
+     snakemake.input.arrivals, p.ego_root)  # noqa: F821
