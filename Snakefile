@@ -7,7 +7,9 @@
 from pathlib import Path
 
 from iptm.config import load_config
-from iptm.pipeline.sweep import RunSpec, expand
+from iptm.pipeline.sweep import RunSpec
+from iptm.pipeline.sweep import expand as expand_runs
+from iptm.report.paper_figures import scenario_runs
 
 OVERRIDES = list(config.get("overrides", []))
 CFG = load_config(OVERRIDES, config_dir=Path(workflow.basedir) / "conf")  # composed and validated

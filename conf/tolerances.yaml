@@ -1,0 +1,70 @@
+# Reproduction bands (SPEC section 11) and regression tolerances, checked by the `check` rule
+# (iptm.pipeline.check) on results/tables/summary.csv and claims.csv.
+#
+# (a) claims: the paper's value and the band ours must fall in. A miss fails the check unless the
+#     claim is listed under known_misses with its analysis; known misses stay visible in
+#     claims.csv with verdict `miss`.
+claims:
+  R1:
+    description: "Case B vs A fuel saving (normal driving, MPC exact preview)"
+    paper: "bin 7: 2.3 %, bin 8: 3.1 %"
+    band: {min: 1.0, max: 6.0}
+  R2:
+    description: "Case C vs A (MPC with estimated long-range preview)"
+    paper: "bin 7: 0.8 %, bin 8: 3.1 % (unaffected)"
+    band: {close_bin: 8, close_points: 0.7, worse_bin: 7}
+  R3:
+    description: "Case II vs I (eco-driving, rule-based)"
+    paper: "bin 7: 9.5 %, bin 8: 10.3 %"
+    band: {min: 5.0, max: 15.0}
+  R4:
+    description: "Case III vs II (MPC exact preview, eco-driving), mean over bins"
+    paper: "2.4 % on average"
+    band: {min: 1.0, max: 5.0}
+  R5:
+    description: "Case IV vs III (estimated preview penalty)"
+    paper: "bin 7: +1.5 %, bin 8: +0.3 %"
+    band: {larger_bin: 7, smaller_bin: 8}
+  R6:
+    description: "Case IV vs II, bin 7"
+    paper: "only 0.7 % lower"
+    band: {bin: 7}
+  R7:
+    description: "Engine-on time ratio, MPC vs rule-based"
+    paper: "cut roughly by half"
+    band: {max_ratio: 0.7}
+  R8:
+    description: "H_r 5 -> 20 s: Case IV moves close to Case III"
+    paper: "Case IV moves close to Case III"
+    band: {h_r: [5, 20]}
+  R9:
+    description: "Overall (eco + iPTM, Case IV) vs Case I, mean over bins"
+    paper: "11-12 % on average"
+    band: {min: 8.0, max: 16.0}
+  R11:
+    description: "All MPC cases: SOC in [0.4, 0.8], T_cl in [40, 90] C, T_cat >= 250 C, SOC_end within +-1 %"
+    paper: "all constraints met"
+    band: {margin_t_c: 0.5, margin_soc: 0.005, soc_end_rel: 0.01}
+  R12:
+    description: "MPC compute per iteration (benchmark; not failed on, machine-dependent)"
+    paper: "worst case 0.8 s per iteration (i7-8700), at trip start"
+    band: {median_ms: 10.0, max_ms: 100.0}
+  R13:
+    description: "T_cat model validation (Table 1)"
+    paper: "MAE 14.9 / 14.1 / 17.1 / 5.6 C; normalized 3.6 / 3.1 / 3.9 / 1.2 %"
+
+# claims whose verdict depends on the machine, not the results: reported, never failed on
+benchmark_claims: [R12]
+
+# claim id -> analysis of why a faithful implementation misses the band (filled from measured results)
+known_misses: {}
+
+# (b) regression against our own committed reference (tests/reference/*.csv), per column:
+# relative tolerance on |ours - reference| / |reference|, plus an absolute floor
+regression:
+  columns:
+    fuel_corr_g: {rel: 0.002, abs: 0.05}
+    fuel_g: {rel: 0.002, abs: 0.05}
+    engine_on_ratio: {rel: 0.0, abs: 0.01}
+    soc_end: {rel: 0.0, abs: 0.002}
+    t_cat_min_c: {rel: 0.0, abs: 1.0}

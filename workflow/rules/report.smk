@@ -1,0 +1,135 @@
+# Tables, claims, tolerance check and the paper's result figures (issue 6).
+
+TOLERANCES = f"{workflow.basedir}/conf/tolerances.yaml"
+REFERENCE = f"{workflow.basedir}/tests/reference/summary_{CFG['traffic']['name']}_{CFG['sweep']['name']}.csv"
+SWEEP_BINS = list(CFG["sweep"]["bins"])
+SWEEP_HR = sorted({h for blk in CFG["sweep"]["runs"] for h in blk["h_r"]})
+TRAJ_FIGS = [f"{RES}/figures/trajectories_bin{b}_scenario{s}.{ext}"
+             for b in SWEEP_BINS for s in ("I", "II") for ext in ("png", "pdf")]
+PAPER_FIGS = [f"{RES}/figures/{n}.{ext}" for n in ("fuel_summary", "engine_on_ratio", "horizon_comparison")
+              for ext in ("png", "pdf")]
+
+
+rule summary_table:
+    input:
+        summaries=expand(f"{RES}/runs/{{run_id}}/summary.json", run_id=RUN_IDS),
+        code=code("pipeline"),
+    output:
+        csv=f"{RES}/tables/summary.csv",
+    log:
+        f"{RES}/logs/summary_table.log",
+    benchmark:
+        f"{RES}/benchmarks/summary_table.tsv"
+    resources:
+        runtime=2,
+        mem_mb=500,
+    script:
+        "../scripts/report_summary.py"
+
+
+rule claims_table:
+    input:
+        summary=rules.summary_table.output.csv,
+        catalyst=rules.catalyst_validate.output.table,
+        tolerances=TOLERANCES,
+        code=code("pipeline"),
+    output:
+        csv=f"{RES}/tables/claims.csv",
+    params:
+        cfg=slices("case", "sweep"),
+    log:
+        f"{RES}/logs/claims_table.log",
+    benchmark:
+        f"{RES}/benchmarks/claims_table.tsv"
+    resources:
+        runtime=2,
+        mem_mb=500,
+    script:
+        "../scripts/report_claims.py"
+
+
+rule tolerance_check:
+    """Verdicts of the paper bands and of the regression against our committed reference (if one
+    exists for this traffic config and sweep). Always written; the `check` target fails on FAIL."""
+    input:
+        claims=rules.claims_table.output.csv,
+        summary=rules.summary_table.output.csv,
+        tolerances=TOLERANCES,
+        code=code("pipeline"),
+    output:
+        csv=f"{RES}/tables/verdicts.csv",
+    params:
+        reference=REFERENCE,
+    log:
+        f"{RES}/logs/tolerance_check.log",
+    benchmark:
+        f"{RES}/benchmarks/tolerance_check.tsv"
+    resources:
+        runtime=2,
+        mem_mb=500,
+    script:
+        "../scripts/report_check.py"
+
+
+rule check:
+    """CI target: fails when the verdicts contain FAIL (unknown paper-band miss or regression)."""
+    input:
+        verdicts=rules.tolerance_check.output.csv,
+    output:
+        touch(f"{RES}/tables/check.ok"),
+    run:
+        import pandas as pd
+
+        v = pd.read_csv(input.verdicts)
+        bad = v[v.verdict == "FAIL"]
+        if len(bad):
+            raise ValueError("tolerance check failed:\n" + bad.to_string(index=False))
+
+
+rule paper_figures:
+    input:
+        summary=rules.summary_table.output.csv,
+        code=code("report", "pipeline"),
+    output:
+        PAPER_FIGS,
+    params:
+        cfg=slices("case", "sweep"),
+        bins=SWEEP_BINS,
+        horizons=SWEEP_HR,
+        outdir=f"{RES}/figures",
+    log:
+        f"{RES}/logs/paper_figures.log",
+    benchmark:
+        f"{RES}/benchmarks/paper_figures.tsv"
+    resources:
+        runtime=5,
+        mem_mb=1000,
+    script:
+        "../scripts/report_paper_figures.py"
+
+
+rule trajectory_figure:
+    """Speed, SOC, T_cl, T_cat of one bin and scenario, its cases overlaid (paper Figs. 6-9)."""
+    input:
+        runs=lambda wc: [f"{RES}/runs/{rid}/trajectory.parquet"
+                         for rid in scenario_runs(CFG, wc.scen, int(wc.b)).values()],
+        code=code("report", "pipeline"),
+    output:
+        png=f"{RES}/figures/trajectories_bin{{b}}_scenario{{scen}}.png",
+        pdf=f"{RES}/figures/trajectories_bin{{b}}_scenario{{scen}}.pdf",
+    wildcard_constraints:
+        b=r"\d+",
+        scen="I|II",
+    params:
+        labels=lambda wc: list(scenario_runs(CFG, wc.scen, int(wc.b)).keys()),
+        constraints=CFG["constraints"],
+        title=lambda wc: f"Ego vehicle of bin #{wc.b}, Scenario {wc.scen}, H_r = 5 s",
+    log:
+        f"{RES}/logs/trajectory_figure_bin{{b}}_{{scen}}.log",
+    benchmark:
+        f"{RES}/benchmarks/trajectory_figure_bin{{b}}_{{scen}}.tsv"
+    resources:
+        runtime=5,
+        mem_mb=1000,
+    script:
+        "../scripts/report_trajectory_figure.py"

@@ -1,0 +1,52 @@
+# Control runs (issue 5/6): one job per run of the sweep (conf/sweep/, cases from conf/case/).
+# run_id: bin<b>-<normal|eco>-rule or bin<b>-<normal|eco>-mpc-<exact|estimated>-hr<H_r>.
+
+RUNS = expand_runs(CFG)
+RUN_IDS = [r.run_id for r in RUNS]
+
+
+def _run_inputs(wc):
+    spec = RunSpec.parse(wc.run_id)
+    ego = f"{RES}/ego/bin{spec.bin}"
+    inp = {"trip": f"{ego}/trip_{spec.drive}.parquet",
+           "code": code("vehicle", "sim", "control", "forecast", "pipeline")}
+    if spec.preview == "estimated":
+        inp["forecast"] = f"{ego}/forecast.parquet"
+    if spec.drive == "eco" and spec.controller == "mpc":
+        inp["plans"] = f"{ego}/eco_plans.parquet"
+    return inp
+
+
+def _run_slices(wc):
+    """The config a run depends on: an MPC run also depends on conf/mpc (its H_r from the run id),
+    a rule-based run does not (so changing conf/mpc/ leaves the baselines alone)."""
+    spec = RunSpec.parse(wc.run_id)
+    groups = ["vehicle", "conditions", "constraints", "plant", "baseline"]
+    out = slices(*groups)
+    if spec.controller == "mpc":
+        out["mpc"] = {**CFG["mpc"], "h_r": spec.h_r}
+    return out
+
+
+rule run:
+    """One closed-loop run of a controller on an ego trip."""
+    input:
+        unpack(_run_inputs),
+    output:
+        trajectory=f"{RES}/runs/{{run_id}}/trajectory.parquet",
+        summary=f"{RES}/runs/{{run_id}}/summary.json",
+        config=f"{RES}/runs/{{run_id}}/config.yaml",
+    wildcard_constraints:
+        run_id=r"bin\d+-(normal|eco)-(rule|mpc-(exact|estimated)-hr\d+)",
+    params:
+        spec=lambda wc: vars(RunSpec.parse(wc.run_id)),
+        cfg=_run_slices,
+    log:
+        f"{RES}/logs/runs/{{run_id}}.log",
+    benchmark:
+        f"{RES}/benchmarks/runs/{{run_id}}.tsv"
+    resources:
+        runtime=20,
+        mem_mb=2000,
+    script:
+        "../scripts/run_case.py"

@@ -1,0 +1,19 @@
+"""Rule paper_figures: fuel summary, engine-on ratio and H_r comparison figures."""
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).parent))
+import pandas as pd  # noqa: E402
+from _common import setup_logging  # noqa: E402
+
+from iptm.report import paper_figures as pf  # noqa: E402
+from iptm.report.style import save  # noqa: E402
+
+setup_logging(snakemake)  # noqa: F821
+p = snakemake.params  # noqa: F821
+summary = pd.read_csv(snakemake.input.summary)  # noqa: F821
+out = Path(p.outdir)
+for name, fig in (("fuel_summary", pf.fuel_bars(summary, p.cfg, p.bins)),
+                  ("engine_on_ratio", pf.engine_on_bars(summary, p.cfg, p.bins)),
+                  ("horizon_comparison", pf.horizon_bars(summary, p.cfg, p.bins, p.horizons))):
+    save(fig, out / f"{name}.png", out / f"{name}.pdf")
