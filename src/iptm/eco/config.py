@@ -55,6 +55,7 @@ class Control(Strict):
     replan_tol_pos_m: float = Field(ge=0, le=50)
     replan_tol_speed_mps: float = Field(ge=0, le=10)
     replan_max_age_s: float = Field(ge=0, le=600)
+    background: Literal["normal", "eco"]
     v2i_range_m: float = Field(gt=0, le=5000)
 
 

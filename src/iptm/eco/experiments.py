@@ -82,17 +82,17 @@ def run_mode(traffic_cfg: Any, net_dir: Path | str, signals: dict[str, Any], eco
     extra: list[str] = []
     hooks = []
     hook = None
-    if mode == "eco":
-        hook = EcoDrivingHook(eco, record_ids=record_ids, validate_queues=queue_output is not None,
-                              control=control)
-        hooks.append(hook)
-    elif mode == "glosa":
-        eco_ids = set(load_demand_info(net_dir)["eco_ids"]) | set(switch)
-        extra += glosa_args(eco, eco_ids)
+    if mode == "glosa":
         if switch:
             raise ValueError("switch_to_eco is meaningless in a GLOSA run (GLOSA equips by id)")
-    elif switch or tuple(record_ids):
+        extra += glosa_args(eco, load_demand_info(net_dir)["eco_ids"])
+    elif mode == "normal" and (switch or tuple(record_ids)):
         raise ValueError("mode 'normal' drives nobody eco: switch_to_eco/record_ids must be empty")
+    if mode == "eco" or queue_output is not None:
+        # in normal / GLOSA runs the hook drives nobody and only logs queue estimates
+        hook = EcoDrivingHook(eco, record_ids=record_ids, validate_queues=queue_output is not None,
+                              control=control if mode == "eco" else "none")
+        hooks.append(hook)
     if queue_output is not None:
         extra += ["--queue-output", str(queue_output),
                   "--queue-output.period", f"{eco.metrics.validation_period_s}"]
@@ -105,18 +105,36 @@ def run_mode(traffic_cfg: Any, net_dir: Path | str, signals: dict[str, Any], eco
     if hook is not None:
         summary.update({f"eco_{k}": v for k, v in hook.stats().items()})
     return RunResult(out.trajectories, summary,
-                     hook.plan_table() if hook is not None else None,
+                     hook.plan_table() if (hook is not None and mode == "eco") else None,
                      hook.queue_estimates() if (hook is not None and queue_output is not None) else None)
 
 
 def ego_trip(traj: pd.DataFrame, veh_id: str) -> pd.DataFrame:
-    """The 1 Hz trip of one vehicle: t_s from 0 at corridor entry (its departure), pos_m, v_mps."""
-    g = traj[traj["veh_id"] == veh_id].sort_values("t_s")
+    """The 1 Hz trip of one vehicle (t_s from 0 at corridor entry, pos_m, v_mps), extracted
+    exactly as the traffic stage extracts ``trip_normal.parquet``."""
+    from iptm.forecast.binning import trips
+    from iptm.traffic.ego import ego_trip as _ego_trip
+
+    g = traj[traj["veh_id"] == veh_id]
     if g.empty:
         raise ValueError(f"vehicle {veh_id!r} has no trajectory in this run")
-    t0 = float(g["depart_s"].iloc[0])
-    return pd.DataFrame({"t_s": g["t_s"].to_numpy(float) - t0, "pos_m": g["pos_m"].to_numpy(float),
-                         "v_mps": g["v_mps"].to_numpy(float)})
+    return _ego_trip(trips(g, 1.0), veh_id)
+
+
+def run_ego(traffic_cfg: Any, net_dir: Path | str, signals: dict[str, Any], eco: EcoConfig,
+            veh_id: str, depart_s: float, sumo_log: Path | str | None = None):
+    """Ego counterfactual: the same run (seed, demand) with ``veh_id`` switched to eco.
+    Returns (trip_eco, plans in trip time, run summary)."""
+    control = "switched" if eco.control.background == "normal" else "all"
+    res = run_mode(traffic_cfg, net_dir, signals, eco, "eco", switch_to_eco=[veh_id],
+                   record_ids=[veh_id], sumo_log=sumo_log, control=control)
+    dep = float(res.trajectories.loc[res.trajectories["veh_id"] == veh_id, "depart_s"].iloc[0])
+    if abs(dep - depart_s) > 1e-6:
+        raise RuntimeError(f"ego {veh_id} departed at {dep} s in the eco run, {depart_s} s in the "
+                           "normal run: the counterfactual is not the same trip")
+    trip = ego_trip(res.trajectories, veh_id)
+    plans = ego_plans(res.plans, veh_id, dep)
+    return trip, plans, res.summary
 
 
 def ego_plans(plans: pd.DataFrame, veh_id: str, depart_s: float) -> pd.DataFrame:

@@ -42,13 +42,13 @@ def _windows_key(wins, v_allow: float, res_s: float = 0.5) -> tuple:
 
 
 class EcoDrivingHook(StepHook):
-    """Drives ``net_info.eco_ids`` (``control="all"``) or only ``net_info.switched_ids``
-    (``control="switched"``) with eco-trajectory plans."""
+    """Drives ``net_info.eco_ids`` (``control="all"``), only ``net_info.switched_ids``
+    (``"switched"``) or nobody (``"none"``: queue estimation only) with eco-trajectory plans."""
 
     def __init__(self, eco: EcoConfig, record_ids: Iterable[str] = (), validate_queues: bool = False,
                  control: str = "all"):
-        if control not in ("all", "switched"):
-            raise ValueError(f"control={control!r}; allowed: 'all', 'switched'")
+        if control not in ("all", "switched", "none"):
+            raise ValueError(f"control={control!r}; allowed: 'all', 'switched', 'none'")
         self.cfg = eco
         self.qprm = QueueParams.from_config(eco.queue)
         self.pprm = PlannerParams.from_config(eco.planner)
@@ -74,7 +74,8 @@ class EcoDrivingHook(StepHook):
         self.info = net_info
         recs = net_info.signals["intersections"]
         self.signals = [SignalTiming.from_record(r) for r in recs]
-        self.controlled = frozenset(net_info.eco_ids if self.control == "all" else net_info.switched_ids)
+        self.controlled = frozenset(
+            {"all": net_info.eco_ids, "switched": net_info.switched_ids, "none": ()}[self.control])
         missing = sorted(self.record_ids - self.controlled)
         if missing:
             raise ValueError(f"record_ids {missing} are not driven eco in this run "
@@ -93,8 +94,13 @@ class EcoDrivingHook(StepHook):
             if best is None:
                 raise ValueError(f"no ego-route edge ends at the stop line of {sig.name!r} "
                                  f"(pos_m={sig.pos_m})")
-            n_l = sim.edge.getLaneNumber(best)
-            self.approach.append((sig, best, [f"{best}_{i}" for i in range(n_l)]))
+            # lanes with a through connection onto the next route edge (not turn-only bays,
+            # which follow other signal groups)
+            k = net_info.route_edges.index(best)
+            nxt = net_info.route_edges[k + 1] if k + 1 < len(net_info.route_edges) else None
+            lanes = [f"{best}_{i}" for i in range(sim.edge.getLaneNumber(best))
+                     if any(sim.lane.getEdgeID(lk[0]) == nxt for lk in sim.lane.getLinks(f"{best}_{i}"))]
+            self.approach.append((sig, best, lanes))
         self._approach_edges = {e: (sig, lanes) for sig, e, lanes in self.approach}
 
     def _snapshot(self, sim: Any, t: float):
@@ -200,7 +206,8 @@ class EcoDrivingHook(StepHook):
         e_arr = np.asarray(edges)
         for sig, e, lanes in self.approach:
             on_edge = e_arr == e
-            for li, lane_id in enumerate(lanes):
+            for lane_id in lanes:
+                li = int(lane_id.rsplit("_", 1)[1])
                 m = on_edge & (snap.lane == li) & (snap.pos_m <= sig.pos_m)
                 d = sig.pos_m - snap.pos_m[m]
                 order = np.argsort(d, kind="stable")

@@ -1,0 +1,120 @@
+# Eco-driving stage (issue 4): green windows from SPaT + CV data, eco-trajectory planning, eco
+# vehicles in SUMO, the ego counterfactual, and the comparison with SUMO's GLOSA device.
+# Library: iptm.eco (stage.py is what the scripts call). Needs the traffic stage's rules
+# (traffic_network, traffic_egos) to be included before this file.
+
+ECO_BINS = list(CFG["ego"]["bins"])
+ECO_MODES = ["normal", "glosa", "eco"]
+
+
+rule eco_compare_run:
+    """Full corridor run with the 50 eco-tagged vehicles driving normally / with GLOSA / with our
+    plans; the queue estimator logs its estimates next to SUMO's --queue-output."""
+    input:
+        network=rules.traffic_network.output.network,
+        signals=rules.traffic_network.output.signals,
+        code=code("eco", "traffic", "config", "vehicle"),
+    output:
+        trajectories=f"{RES}/eco/compare/{{mode}}/trajectories.parquet",
+        summary=f"{RES}/eco/compare/{{mode}}/summary.json",
+        queue_est=f"{RES}/eco/compare/{{mode}}/queue_est.parquet",
+        queue_xml=temp(f"{RES}/eco/compare/{{mode}}/queue_output.xml"),
+    wildcard_constraints:
+        mode="normal|glosa|eco",
+    params:
+        traffic=CFG["traffic"],
+        eco=CFG["eco"],
+    log:
+        main=f"{RES}/logs/eco_compare_run_{{mode}}.log",
+        sumo=f"{RES}/logs/eco_compare_run_{{mode}}_sumo.log",
+    benchmark:
+        f"{RES}/benchmarks/eco_compare_run_{{mode}}.tsv"
+    resources:
+        runtime=30,
+        mem_mb=3000,
+    script:
+        "../scripts/eco_compare_run.py"
+
+
+rule eco_ego:
+    """Ego counterfactual: same seed and departure, the ego drives eco; its trip and its plans."""
+    input:
+        network=rules.traffic_network.output.network,
+        signals=rules.traffic_network.output.signals,
+        ego=f"{RES}/ego/bin{{b}}/ego.json",
+        code=code("eco", "traffic", "forecast", "config"),
+    output:
+        trip=f"{RES}/ego/bin{{b}}/trip_eco.parquet",
+        plans=f"{RES}/ego/bin{{b}}/eco_plans.parquet",
+        summary=f"{RES}/eco/ego/bin{{b}}/summary.json",
+    wildcard_constraints:
+        b=r"\d+",
+    params:
+        traffic=CFG["traffic"],
+        eco=CFG["eco"],
+    log:
+        main=f"{RES}/logs/eco_ego_bin{{b}}.log",
+        sumo=f"{RES}/logs/eco_ego_bin{{b}}_sumo.log",
+    benchmark:
+        f"{RES}/benchmarks/eco_ego_bin{{b}}.tsv"
+    resources:
+        runtime=20,
+        mem_mb=3000,
+    script:
+        "../scripts/eco_ego.py"
+
+
+rule eco_table:
+    """RES/tables/eco_comparison.csv (+ queue-estimator error table)."""
+    input:
+        trajectories=[f"{RES}/eco/compare/{m}/trajectories.parquet" for m in ECO_MODES],
+        summaries=[f"{RES}/eco/compare/{m}/summary.json" for m in ECO_MODES],
+        queue_est=[f"{RES}/eco/compare/{m}/queue_est.parquet" for m in ECO_MODES],
+        queue_xml=[f"{RES}/eco/compare/{m}/queue_output.xml" for m in ECO_MODES],
+        ego=[f"{RES}/ego/bin{b}/ego.json" for b in ECO_BINS],
+        trip_normal=[f"{RES}/ego/bin{b}/trip_normal.parquet" for b in ECO_BINS],
+        trip_eco=[f"{RES}/ego/bin{b}/trip_eco.parquet" for b in ECO_BINS],
+        signals=rules.traffic_network.output.signals,
+        code=code("eco", "vehicle", "config"),
+    output:
+        csv=f"{RES}/tables/eco_comparison.csv",
+        queue_csv=f"{RES}/tables/eco_queue_error.csv",
+        json=f"{RES}/eco/comparison.json",
+    params:
+        vehicle=CFG["vehicle"],
+        eco=CFG["eco"],
+        modes=ECO_MODES,
+        bins=ECO_BINS,
+    log:
+        f"{RES}/logs/eco_table.log",
+    benchmark:
+        f"{RES}/benchmarks/eco_table.tsv"
+    resources:
+        runtime=10,
+        mem_mb=3000,
+    script:
+        "../scripts/eco_table.py"
+
+
+rule eco_figures:
+    """Time-space diagram: normal vs eco trips of each ego with red/green bars per signal."""
+    input:
+        signals=rules.traffic_network.output.signals,
+        ego=[f"{RES}/ego/bin{b}/ego.json" for b in ECO_BINS],
+        trip_normal=[f"{RES}/ego/bin{b}/trip_normal.parquet" for b in ECO_BINS],
+        trip_eco=[f"{RES}/ego/bin{b}/trip_eco.parquet" for b in ECO_BINS],
+        code=code("report", "eco"),
+    output:
+        png=f"{RES}/figures/eco_time_space.png",
+        pdf=f"{RES}/figures/eco_time_space.pdf",
+    params:
+        bins=ECO_BINS,
+    log:
+        f"{RES}/logs/eco_figures.log",
+    benchmark:
+        f"{RES}/benchmarks/eco_figures.tsv"
+    resources:
+        runtime=5,
+        mem_mb=2000,
+    script:
+        "../scripts/eco_figures.py"

@@ -1,0 +1,14 @@
+"""Rule eco_compare_run: one corridor run (normal / glosa / eco) of the eco-driving comparison."""
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).parent))
+from _common import setup_logging  # noqa: E402
+
+from iptm.eco.stage import compare_run  # noqa: E402
+
+sm = snakemake  # noqa: F821
+setup_logging(sm)
+compare_run(sm.params.traffic, sm.params.eco, sm.wildcards.mode, sm.input.network, sm.input.signals,
+            sm.output.trajectories, sm.output.summary, sm.output.queue_est, sm.output.queue_xml,
+            sumo_log=sm.log.sumo)

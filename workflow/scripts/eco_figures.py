@@ -1,0 +1,21 @@
+"""Rule eco_figures: time-space diagram of normal vs eco ego trips with the signal phases."""
+import json
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).parent))
+from _common import setup_logging  # noqa: E402
+
+from iptm.io import read_parquet  # noqa: E402
+from iptm.report.eco_figures import write_time_space  # noqa: E402
+
+sm = snakemake  # noqa: F821
+setup_logging(sm)
+signals = json.loads(Path(sm.input.signals).read_text())
+egos = []
+for i, b in enumerate(sm.params.bins):
+    e = json.loads(Path(sm.input.ego[i]).read_text())
+    egos.append({"bin": b, "veh_id": e["veh_id"], "depart_s": e["depart_s"],
+                 "normal": read_parquet(sm.input.trip_normal[i], ["t_s", "pos_m", "v_mps"]),
+                 "eco": read_parquet(sm.input.trip_eco[i], ["t_s", "pos_m", "v_mps"])})
+write_time_space(signals, egos, sm.output.png, sm.output.pdf)

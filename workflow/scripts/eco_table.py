@@ -1,0 +1,22 @@
+"""Rule eco_table: stops / travel time / traction energy for no planning, GLOSA and ours, the egos
+normal vs eco, and the queue estimator's error against SUMO's --queue-output."""
+import json
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).parent))
+from _common import setup_logging  # noqa: E402
+
+from iptm.eco.stage import comparison_tables  # noqa: E402
+
+sm = snakemake  # noqa: F821
+setup_logging(sm)
+modes = list(sm.params.modes)
+runs = {m: {"trajectories": sm.input.trajectories[i], "summary": sm.input.summaries[i],
+            "queue_est": sm.input.queue_est[i], "queue_xml": sm.input.queue_xml[i]}
+        for i, m in enumerate(modes)}
+egos = [{"ego_json": sm.input.ego[i], "trip_normal": sm.input.trip_normal[i],
+         "trip_eco": sm.input.trip_eco[i]} for i in range(len(sm.params.bins))]
+route_length = float(json.loads(Path(sm.input.signals).read_text())["route_length_m"])
+comparison_tables(sm.params.vehicle, sm.params.eco, runs, egos, route_length, sm.output.csv,
+                  sm.output.queue_csv, sm.output.json)
