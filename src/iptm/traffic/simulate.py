@@ -15,7 +15,11 @@ A hook is any object with these methods (subclass :class:`StepHook`, whose metho
     called after every ``simulationStep()``; ``t_s`` is the simulation time just reached. The
     state read now is the state at ``t_s``; commands given now (``sim.vehicle.setSpeed`` ...) act
     from the next step on. Vehicles in ``eco_ids`` that departed at ``t_s`` are in
-    ``sim.simulation.getDepartedIDList()``.
+    ``sim.simulation.getDepartedIDList()``. Signals: SUMO switches them at the start of a step,
+    so ``sim.trafficlight.getRedYellowGreenState`` read in ``on_step(t_s)`` is the state in force
+    during ``[t_s - dt, t_s)``; a switch due at ``t_s`` shows after the next step. The fixed-time
+    plan is in ``net_info.signals`` (ego direction turns red at ``red_onset_s`` + m ``cycle_s``,
+    verified against SUMO in ``tests/traffic/test_network.py``).
 ``on_end(sim)``
     called once after the last step, before SUMO closes.
 
@@ -113,9 +117,10 @@ def load_demand_info(net_dir: Path | str) -> dict[str, Any]:
 
 def run_simulation(cfg: TrafficConfig, net_dir: Path | str, signals: dict[str, Any],
                    hooks: Sequence[StepHook] = (), switch_to_eco: Iterable[str] = (),
-                   sumo_log: Path | str | None = None) -> SimOutput:
+                   sumo_log: Path | str | None = None, extra_args: Sequence[str] = ()) -> SimOutput:
     """Simulate the corridor built in ``net_dir`` (network + demand) and return the 1 Hz
-    trajectories of the ego-route through vehicles plus a run summary."""
+    trajectories of the ego-route through vehicles plus a run summary. ``extra_args`` are appended
+    to the SUMO command line (e.g. ``--device.glosa.explicit ...``, ``--queue-output ...``)."""
     import libsumo as sim
     import sumolib
     from libsumo import constants as tc
@@ -152,7 +157,7 @@ def run_simulation(cfg: TrafficConfig, net_dir: Path | str, signals: dict[str, A
 
     if sim.isLoaded():
         sim.close()
-    sim.start(_sumo_args(cfg, net_dir, Path(sumo_log) if sumo_log else None))
+    sim.start(_sumo_args(cfg, net_dir, Path(sumo_log) if sumo_log else None) + list(extra_args))
     wall0 = time.perf_counter()
     next_log = cfg.progress_every_s
     step = 0
