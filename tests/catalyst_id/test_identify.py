@@ -6,7 +6,7 @@ import pytest
 
 from iptm.catalyst_id.config import PARAM_NAMES, Bound
 from iptm.catalyst_id.identify import (
-    catalyst_from_vector, hydra_overrides, identify, load_params, regressors, simulate_eq6,
+    catalyst_from_vector, fit_output_error, hydra_overrides, identify, load_params, regressors, simulate_eq6,
     vector_from_catalyst, write_params,
 )
 from iptm.config import load_config, validate_group
@@ -83,6 +83,17 @@ def test_output_error_improves_on_equation_error_with_noise(vehicle, cat_cfg):
     res = identify(drives, cat_cfg.fit.model_copy(update={"method": "both"}))
     assert res.rms_c <= res.details["equation_error"]["rms_output_error_c"] + 1e-9
     assert res.rms_c < 3.5  # about the noise level
+
+
+def test_output_error_optimum_does_not_depend_on_the_start(vehicle, cat_cfg):
+    rng = np.random.default_rng(4)
+    drives = [eq6_drive(vehicle, 600, s, 0.0, t0) for s, t0 in ((7, 0.0), (8, 300.0))]
+    for d in drives:
+        d["t_cat_c"] += rng.normal(0, 3.0, len(d))
+    true = vector_from_catalyst(vehicle.catalyst)
+    rms = [fit_output_error(drives, cat_cfg.fit, start).rms_c
+           for start in (true, true * rng.uniform(0.5, 2.0, true.size), true * 0.1)]
+    assert max(rms) - min(rms) < 1e-3
 
 
 def test_too_little_excitation_is_a_clear_error(vehicle, cat_cfg):

@@ -257,16 +257,26 @@ def _rms_output_error(theta, drives: Sequence[pd.DataFrame]) -> float:
     return float(np.sqrt(np.mean(err ** 2))) if np.all(np.isfinite(err)) else math.inf
 
 
+def parameter_scale(drives: Sequence[pd.DataFrame]) -> np.ndarray:
+    """Natural size of each parameter: 1 / rms of its regressor over the drives (C/s per unit of
+    the parameter), i.e. the change of each parameter that moves T_cat' by ~1 C/s."""
+    rows = [regressors(d["t_cat_c"].to_numpy(float), *_inputs(d)) for d in drives]
+    rms = np.sqrt(np.mean(np.vstack(rows) ** 2, axis=0))
+    return 1.0 / np.where(rms > 0, rms, 1.0)
+
+
 def fit_output_error(drives: Sequence[pd.DataFrame], cfg: FitConfig, theta0: np.ndarray,
                      names: Sequence[str] | None = None) -> FitResult:
-    """Simulation-error least squares from ``theta0`` (each drive simulated from its first sample)."""
+    """Simulation-error least squares from ``theta0`` (each drive simulated from its first sample),
+    in parameters scaled by :func:`parameter_scale`."""
     names = list(names or [f"drive{i}" for i in range(len(drives))])
     lo, hi = _bounds_arrays(cfg.bounds)
-    # interior start (trf needs lo < x0 < hi); scale by the start's magnitudes
-    span = np.where(np.isfinite(hi - lo), hi - lo, np.inf)
-    x0 = np.clip(theta0, lo + 1e-9 * np.minimum(span, np.abs(theta0) + 1e-12),
-                 hi - 1e-9 * np.minimum(span, np.abs(theta0) + 1e-12))
-    scale = np.where(np.abs(x0) > 0, np.abs(x0), 1e-6)
+    scale = parameter_scale(drives)
+    z_lo, z_hi = lo / scale, hi / scale
+    # trf needs a start strictly inside the bounds: move it 1e-6 (scaled units) off an active bound
+    z0 = np.clip(np.asarray(theta0, float) / scale, z_lo + 1e-6, z_hi - 1e-6)
+    narrow = z_lo + 1e-6 > z_hi - 1e-6          # a bound interval narrower than the nudge
+    z0[narrow] = 0.5 * (z_lo[narrow] + z_hi[narrow])
     meas = [d["t_cat_c"].to_numpy(float) for d in drives]
     n_eval = 0
 
@@ -277,9 +287,8 @@ def fit_output_error(drives: Sequence[pd.DataFrame], cfg: FitConfig, theta0: np.
         r = np.concatenate([simulate_eq6(theta, d) - y for d, y in zip(drives, meas)])
         return np.where(np.isfinite(r), r, 1e6)
 
-    res = least_squares(resid, x0 / scale, bounds=(lo / scale, hi / scale), method="trf",
-                        x_scale="jac", ftol=cfg.tol, xtol=cfg.tol, gtol=cfg.tol,
-                        max_nfev=cfg.max_nfev)
+    res = least_squares(resid, z0, bounds=(z_lo, z_hi), method="trf", x_scale=1.0,
+                        ftol=cfg.tol, xtol=cfg.tol, gtol=cfg.tol, max_nfev=cfg.max_nfev)
     theta = res.x * scale
     rms = _rms_output_error(theta, drives)
     log.info("output error fit: %d evaluations, status %d (%s), rms %.3f C", n_eval, res.status,
