@@ -1,0 +1,49 @@
+"""The stage's files (docs/interfaces.md) from the small run: arrivals, profiles, ego files."""
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from iptm.config import load_config
+from iptm.io import atomic_write_json, atomic_write_parquet
+
+pytestmark = pytest.mark.slow
+
+
+def test_stage_files(tcfg, built, sim_run, tmp_path):
+    from iptm.traffic import stage
+
+    d, signals = built
+    atomic_write_parquet(sim_run.trajectories, tmp_path / "traj.parquet")
+    atomic_write_json(sim_run.summary, tmp_path / "summary.json")
+    cfg = load_config()
+    arrivals, profiles = stage.binning(cfg["forecast"], tmp_path / "traj.parquet", tmp_path / "summary.json",
+                                       d / "signals.json", tmp_path / "bins/arrivals.parquet",
+                                       tmp_path / "bins/profiles.parquet")
+    assert list(arrivals.columns) == ["veh_id", "depart_s", "arrival_s", "phase_s", "bin"]
+    assert list(profiles.columns) == ["bin", "t_rel_s", "v_mean_mps", "v_std_mps", "n"]
+    assert len(arrivals) == sim_run.summary["n_through_arrived"]
+    assert arrivals["bin"].between(1, 10).all() and arrivals["phase_s"].between(0, 100).all()
+    # predicted arrival lies after the departure, a few seconds to a minute later
+    lead = arrivals["arrival_s"] - arrivals["depart_s"]
+    assert lead.between(5, 200).all()
+    counts = arrivals["bin"].value_counts()
+    for b, n in counts.items():
+        assert profiles.loc[(profiles["bin"] == b) & (profiles["t_rel_s"] == 0), "n"].iloc[0] == n
+    # bins 7/8 egos with every departure allowed (10 min demand)
+    ego = dict(cfg["ego"], min_depart_s=0.0)
+    ego["bins"] = [int(b) for b in counts.index if counts[b] >= 5][:2]
+    chosen = stage.egos(ego, cfg["forecast"], tcfg, tmp_path / "traj.parquet", tmp_path / "summary.json",
+                        tmp_path / "bins/arrivals.parquet", tmp_path / "ego")
+    for b, vid in chosen.items():
+        meta = json.loads((tmp_path / f"ego/bin{b}/ego.json").read_text())
+        assert meta["veh_id"] == vid and meta["bin"] == b and vid not in sim_run.summary["eco_ids"]
+        trip = pd.read_parquet(tmp_path / f"ego/bin{b}/trip_normal.parquet")
+        assert list(trip.columns) == ["t_s", "pos_m", "v_mps"]
+        assert trip["t_s"].iloc[0] == 0 and np.all(np.diff(trip["t_s"]) == 1.0)
+        raw = sim_run.trajectories[sim_run.trajectories["veh_id"] == vid]
+        np.testing.assert_allclose(trip["v_mps"].to_numpy(), raw["v_mps"].to_numpy())
+        fc = pd.read_parquet(tmp_path / f"ego/bin{b}/forecast.parquet")
+        assert fc["n"].iloc[0] == counts[b] - 1                  # the ego is excluded
+        assert fc["n"].iloc[0] > 0 and list(fc.columns) == ["t_rel_s", "v_mean_mps", "v_std_mps", "n"]
