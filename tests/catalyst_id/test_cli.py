@@ -8,7 +8,7 @@ import pytest
 from iptm.catalyst_id.cli import main
 from iptm.catalyst_id.identify import load_params, vector_from_catalyst
 
-from conftest import eq6_drive
+from catalyst_synth import eq6_drive
 
 
 @pytest.fixture()

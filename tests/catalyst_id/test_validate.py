@@ -9,7 +9,7 @@ from iptm.catalyst_id.config import MetricsConfig
 from iptm.catalyst_id.identify import DriveError, check_drive, read_drive, vector_from_catalyst
 from iptm.catalyst_id.validate import PAPER_TABLE1, error_metrics, validation_table
 
-from conftest import eq6_drive
+from catalyst_synth import eq6_drive
 
 
 def test_error_metrics_hand_computed():
