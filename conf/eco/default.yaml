@@ -14,7 +14,9 @@ window:
   start_margin_s: 1.0        # safety margin after green onset / queue clearance
   end_margin_s: 1.0          # safety margin before the window closes
 planner:
-  dt_s: 1.0                  # planning grid; paper delta_t1 = 1 s
+  dt_s: 1.0                  # planning grid step over the first fine_s; paper delta_t1 = 1 s
+  fine_s: 30.0               # 1 s steps this far ahead (covers h_max), then coarse_dt_s steps
+  coarse_dt_s: 3.0           # beyond fine_s (fewer QP variables: 60 instead of 120 for 120 s)
   horizon_s: 120.0           # plan length; about two intersection spacings at 50 km/h
   h_max: 30                  # steps (1 s) of the reported short-range plan; >= 20 covers H_r = 20
   max_intersections: 3       # signals ahead constrained in one plan

@@ -7,7 +7,7 @@ import pytest
 from iptm.eco.planner import PlannerParams, SpeedPlanner, earliest_arrival_s
 from iptm.eco.queue import SignalTiming
 
-PRM = PlannerParams(dt_s=1.0, horizon_s=120.0, h_max=30, max_intersections=3, a_max_mps2=1.5,
+PRM = PlannerParams(dt_s=1.0, fine_s=30.0, coarse_dt_s=3.0, horizon_s=120.0, h_max=30, max_intersections=3, a_max_mps2=1.5,
                     a_min_mps2=-2.0, v_max_mps=20.0, w_speed=0.02, w_jerk=0.5, w_slack=1000.0,
                     stop_gap_m=1.0, v_crawl_min_mps=5.0, max_window_tries=4, solver="daqp")
 SIG = SignalTiming("A", 400.0, 100.0, 0.0, 40.0, 55.0, 5.0)
@@ -24,12 +24,13 @@ def crossing_time(plan, x):
 
 
 def check_bounds(plan, v_max):
-    a = np.diff(plan.v_mps) / PRM.dt_s
+    h = np.diff(plan.t_s)
+    a = np.diff(plan.v_mps) / h
     assert plan.v_mps.min() >= -1e-9
     assert plan.v_mps.max() <= v_max + 1e-6
     assert a.max() <= PRM.a_max_mps2 + 1e-6 and a.min() >= PRM.a_min_mps2 - 1e-6
     # positions are the exact integral of the piecewise-linear speed
-    np.testing.assert_allclose(np.diff(plan.x_m), 0.5 * (plan.v_mps[1:] + plan.v_mps[:-1]) * PRM.dt_s,
+    np.testing.assert_allclose(np.diff(plan.x_m), 0.5 * (plan.v_mps[1:] + plan.v_mps[:-1]) * h,
                                atol=1e-9)
 
 
@@ -62,7 +63,7 @@ def test_unreachable_window_gives_smooth_stop_before_the_line(planner):
     assert plan.x_m.max() <= SIG.pos_m - PRM.stop_gap_m + 1e-3
     assert plan.v_mps[-1] < 0.05
     # smooth: peak deceleration well inside the comfort bound (150 m is ample room from 12 m/s)
-    assert np.diff(plan.v_mps).min() > PRM.a_min_mps2 + 0.5
+    assert (np.diff(plan.v_mps) / np.diff(plan.t_s)).min() > PRM.a_min_mps2 + 0.5
 
 
 def test_window_closing_before_reachable_moves_to_next(planner):
@@ -110,6 +111,17 @@ def test_determinism(planner):
     p1 = planner.plan(10.0, 0.0, 13.0, w, V_LIM)
     p2 = SpeedPlanner(PRM).plan(10.0, 0.0, 13.0, w, V_LIM)
     np.testing.assert_array_equal(p1.v_mps, p2.v_mps)
+
+
+def test_time_grid_fine_then_coarse():
+    from iptm.eco.planner import time_grid
+    tau = time_grid(PRM)
+    assert tau[0] == 0.0 and tau[-1] == 120.0
+    np.testing.assert_allclose(np.diff(tau)[:30], 1.0)
+    np.testing.assert_allclose(np.diff(tau)[30:], 3.0)
+    assert len(tau) == 31 + 30
+    odd = time_grid(PlannerParams(**{**PRM.__dict__, "horizon_s": 35.0, "coarse_dt_s": 4.0}))
+    np.testing.assert_allclose(odd[-3:], [30.0, 34.0, 35.0])
 
 
 def test_bad_horizon_rejected():

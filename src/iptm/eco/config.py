@@ -29,6 +29,8 @@ class GreenWindow(Strict):
 
 class Planner(Strict):
     dt_s: float = Field(gt=0, le=5)
+    fine_s: float = Field(ge=0, le=600)
+    coarse_dt_s: float = Field(gt=0, le=30)
     horizon_s: float = Field(gt=0, le=600)
     h_max: int = Field(ge=20, le=600)
     max_intersections: int = Field(ge=1, le=20)

@@ -2,10 +2,12 @@
 
 Formulation (a convex QP on a time grid, solved with a CasADi conic solver):
 
-* decision: speeds ``v_0..v_N`` at ``t0 + k dt`` (``v_0`` = current speed), constant acceleration
-  within a step, so position is exactly ``x(t0 + k dt + s) = x_k + v_k s + (v_{k+1} - v_k) s^2 /
-  (2 dt)``, linear in the speeds;
-* cost: ``sum a_k^2 dt + w_jerk sum jerk^2 dt + w_speed sum (v_k - v_des,k)^2 dt``: integrated
+* decision: speeds ``v_0..v_N`` on a time grid ``t0 + tau_k`` (``v_0`` = current speed): steps of
+  ``dt_s`` over the first ``fine_s`` seconds (the short-range preview), then ``coarse_dt_s`` to the
+  horizon (fewer variables, same plan shape); constant acceleration within a step, so position
+  is exactly ``x(t0 + tau_k + s) = x_k + v_k s + (v_{k+1} - v_k) s^2 / (2 h_k)``, linear in the
+  speeds;
+* cost: ``sum a_k^2 h_k + w_jerk sum jerk^2 h + w_speed sum (v_k - v_des,k)^2 h``: integrated
   squared acceleration (the energy proxy of the eco-driving literature) with a pull to the
   desired speed (the speed limit; 0 while a planned stop waits for green) so that the plan does
   not dawdle, plus a little jerk for comfort;
@@ -38,6 +40,8 @@ from iptm.eco.queue import SignalTiming
 @dataclass(frozen=True)
 class PlannerParams:
     dt_s: float
+    fine_s: float
+    coarse_dt_s: float
     horizon_s: float
     h_max: int
     max_intersections: int
@@ -68,6 +72,7 @@ class Plan:
     slack_max_m: float
     status: str            # solver return status
     stops: bool            # the plan stops before a signal
+    n_solves: int = 1      # QP solves it took (window choices tried)
 
     def speed_at(self, t_s: float) -> float:
         return float(np.interp(t_s, self.t_s, self.v_mps))
@@ -82,12 +87,23 @@ class Plan:
 
 
 def _position_at(plan: Plan, t_s: float) -> float:
-    dt = plan.t_s[1] - plan.t_s[0]
-    s = min(max(t_s - plan.t0_s, 0.0), plan.t_s[-1] - plan.t0_s)
-    k = min(int(s // dt), len(plan.t_s) - 2)
-    d = s - k * dt
+    t = min(max(t_s, plan.t_s[0]), plan.t_s[-1])
+    k = int(min(max(np.searchsorted(plan.t_s, t, side="right") - 1, 0), len(plan.t_s) - 2))
+    h = plan.t_s[k + 1] - plan.t_s[k]
+    d = t - plan.t_s[k]
     vk, vk1 = plan.v_mps[k], plan.v_mps[k + 1]
-    return plan.x_m[k] + vk * d + (vk1 - vk) * d * d / (2 * dt)
+    return plan.x_m[k] + vk * d + (vk1 - vk) * d * d / (2 * h)
+
+
+def time_grid(prm: PlannerParams) -> np.ndarray:
+    """Plan grid tau_k (s from the plan start): ``dt_s`` steps up to ``fine_s``, then steps of
+    ``coarse_dt_s`` (the last one shortened) up to ``horizon_s``."""
+    fine_end = min(prm.fine_s, prm.horizon_s)
+    n_f = int(round(fine_end / prm.dt_s))
+    tau = list(prm.dt_s * np.arange(n_f + 1))
+    while tau[-1] < prm.horizon_s - 1e-9:
+        tau.append(min(tau[-1] + prm.coarse_dt_s, prm.horizon_s))
+    return np.asarray(tau, dtype=float)
 
 
 def earliest_arrival_s(dist_m: float, v0_mps: float, v_max_mps: float, a_max_mps2: float) -> float:
@@ -108,29 +124,37 @@ class SpeedPlanner:
 
     def __init__(self, prm: PlannerParams):
         self.prm = prm
-        self.n = int(round(prm.horizon_s / prm.dt_s))
+        self.tau = time_grid(prm)
+        self.n = len(self.tau) - 1
         if self.n < 2:
-            raise ValueError(f"horizon_s={prm.horizon_s} / dt_s={prm.dt_s} gives {self.n} steps; need >= 2")
-        n, dt = self.n, prm.dt_s
+            raise ValueError(f"horizon_s={prm.horizon_s} with dt_s={prm.dt_s} gives {self.n} steps; need >= 2")
+        n = self.n
+        hk = np.diff(self.tau)
+        self.h = hk
         self.m = 2 * prm.max_intersections + 1      # window rows (and slacks); a stop uses 3
         nv = n + 1
         self.nx = nv + self.m
-        d1 = np.diff(np.eye(nv), axis=0)             # a_k dt = v_{k+1} - v_k
-        d2 = np.diff(np.eye(nv), n=2, axis=0)
-        sel = np.eye(nv)
-        sel[0, 0] = 0.0
-        hv = 2.0 * (d1.T @ d1 / dt + prm.w_jerk * d2.T @ d2 / dt**3 + prm.w_speed * dt * sel)
+        d1 = np.diff(np.eye(nv), axis=0)             # a_k h_k = v_{k+1} - v_k
+        acc = d1 / hk[:, None]                       # a_k
+        hbar = 0.5 * (hk[1:] + hk[:-1])
+        jerk = np.diff(acc, axis=0) / hbar[:, None]  # (a_{k+1} - a_k) / hbar
+        wq = np.zeros(nv)                            # trapezoid weights of the speed term
+        wq[1:] += 0.5 * hk
+        wq[:-1] += 0.5 * hk
+        wq[0] = 0.0                                  # v_0 is fixed
+        self._wq = wq
+        hv = 2.0 * (acc.T @ (hk[:, None] * acc) + prm.w_jerk * jerk.T @ (hbar[:, None] * jerk)
+                    + prm.w_speed * np.diag(wq))
         h = np.zeros((self.nx, self.nx))
         h[:nv, :nv] = hv
         h[nv:, nv:] = 2.0 * prm.w_slack * np.eye(self.m)
         self._h = h
-        self._sel = sel
         # cumulative trapezoid: x_k = x0 + P[k] @ v
         p = np.zeros((nv, nv))
         for k in range(1, nv):
             p[k] = p[k - 1]
-            p[k, k - 1] += dt / 2
-            p[k, k] += dt / 2
+            p[k, k - 1] += hk[k - 1] / 2
+            p[k, k] += hk[k - 1] / 2
         self._p = p
         a = np.zeros((n + self.m, self.nx))
         a[:n, :nv] = d1
@@ -151,26 +175,25 @@ class SpeedPlanner:
 
     def _row_position(self, s_rel: float) -> np.ndarray:
         """Coefficients c with x(t0 + s_rel) = x0 + c @ v (exact for piecewise-constant accel)."""
-        dt = self.prm.dt_s
-        s = min(max(s_rel, 0.0), self.n * dt)
-        k = min(int(s // dt), self.n - 1)
-        d = s - k * dt
+        s = min(max(s_rel, 0.0), float(self.tau[-1]))
+        k = int(min(max(np.searchsorted(self.tau, s, side="right") - 1, 0), self.n - 1))
+        h = self.h[k]
+        d = s - self.tau[k]
         c = self._p[k].copy()
-        c[k] += d - d * d / (2 * dt)
-        c[k + 1] += d * d / (2 * dt)
+        c[k] += d - d * d / (2 * h)
+        c[k + 1] += d * d / (2 * h)
         return c
 
     def _solve(self, t0: float, x0: float, v0: float, v_max: float, cons: list,
                v_des: np.ndarray):
         prm, n = self.prm, self.n
         nv = n + 1
-        dt = prm.dt_s
         a = np.zeros((n + self.m, self.nx))
         a[:n] = self._a_acc
         lba = np.full(n + self.m, -np.inf)
         uba = np.full(n + self.m, np.inf)
-        lba[:n] = prm.a_min_mps2 * dt
-        uba[:n] = prm.a_max_mps2 * dt
+        lba[:n] = prm.a_min_mps2 * self.h
+        uba[:n] = prm.a_max_mps2 * self.h
         for r, (kind, s_rel, bound) in enumerate(cons):
             row = n + r
             a[row, :nv] = self._row_position(s_rel)
@@ -182,12 +205,11 @@ class SpeedPlanner:
                 lba[row] = bound - x0
         lbx = np.zeros(self.nx)
         ubx = np.full(self.nx, np.inf)
-        k = np.arange(nv)
-        ubx[:nv] = np.maximum(v_max, v0 + prm.a_min_mps2 * dt * k)
+        ubx[:nv] = np.maximum(v_max, v0 + prm.a_min_mps2 * self.tau)
         lbx[0] = ubx[0] = v0
         ubx[nv + len(cons):] = 0.0                            # unused slacks
         g = np.zeros(self.nx)
-        g[:nv] = -2.0 * prm.w_speed * dt * v_des * np.diag(self._sel)
+        g[:nv] = -2.0 * prm.w_speed * self._wq * v_des
         g[nv:] = prm.w_slack
         sol = self._qp(h=self._h, g=g, a=a, lba=lba, uba=uba, lbx=lbx, ubx=ubx,
                        x0=np.concatenate([np.full(nv, v0), np.zeros(self.m)]))
@@ -205,7 +227,7 @@ class SpeedPlanner:
         prm = self.prm
         v_max = min(prm.v_max_mps, v_max_mps) if v_max_mps is not None else prm.v_max_mps
         v0 = max(0.0, float(v0_mps))
-        t_end = t0_s + self.n * prm.dt_s
+        t_end = t0_s + float(self.tau[-1])
         sigs = [(s, sorted(w)) for s, w in windows if s.pos_m > x0_m][: prm.max_intersections]
         # initial choice: first window closing after the earliest possible arrival
         choice = []
@@ -231,9 +253,10 @@ class SpeedPlanner:
                     d_stop = max(stop_line - x0_m, 0.0)
                     t_stop = t0_s + (2.0 * d_stop / v0 if v0 > 1e-3 else 0.0)
                     # desired speed 0 while waiting: no pull to creep towards the red
-                    k_stop = int(math.ceil((t_stop - t0_s) / prm.dt_s))
-                    k_go = int(math.floor((lo - t0_s) / prm.dt_s)) if lo < t_end else self.n + 1
-                    v_des[k_stop:k_go] = 0.0
+                    waiting = self.tau >= t_stop - t0_s - 1e-9
+                    if lo < t_end:
+                        waiting &= self.tau <= lo - t0_s + 1e-9
+                    v_des[waiting] = 0.0
                     for tt in sorted({min(t_stop, t_end), min(lo, t_end)}):
                         cons.append(("le", tt - t0_s, stop_line))
                         owner.append(i)
@@ -262,9 +285,9 @@ class SpeedPlanner:
                 te = prev_lo + (s.pos_m - sigs[i][0].pos_m) / v_max
                 choice[j] = max(choice[j], next((k for k, (lo, hi) in enumerate(w) if hi >= te), len(w)))
             tries += 1
-        t = t0_s + prm.dt_s * np.arange(self.n + 1)
+        t = t0_s + self.tau
         x = x0_m + self._p @ v
         return Plan(t0_s=t0_s, t_s=t, v_mps=v, x_m=x, targets=tuple(targets),
                     slack_max_m=float(slack.max()) if slack.size else 0.0,
                     status=status if ok else f"failed:{status}",
-                    stops=any(tg[2] == "stop" for tg in targets))
+                    stops=any(tg[2] == "stop" for tg in targets), n_solves=tries + 1)

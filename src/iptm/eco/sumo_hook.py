@@ -81,6 +81,8 @@ class EcoDrivingHook(StepHook):
             raise ValueError(f"record_ids {missing} are not driven eco in this run "
                              f"(switch them to eco or tag them eco)")
         self.dt = float(net_info.step_length_s)
+        self._log_every = float(getattr(net_info.config, "progress_every_s", 1800.0))
+        self._next_log = self._log_every
         self.edges = list(net_info.route_start_m.keys())
         self.v_free = float(net_info.speed_limit_mps)
         # approach lanes of each signal: the route edge ending at its stop line
@@ -173,9 +175,11 @@ class EcoDrivingHook(StepHook):
         if val:
             self._estimate_queues(snap, edges, t_s)
         self.hook_wall_s += time.perf_counter() - w0
-        if self.n_plans and self.n_plans % 20000 == 0 and replan:
-            log.info("eco hook: %d plans, %.2f ms per plan", self.n_plans,
-                     1e3 * self.plan_wall_s / self.n_plans)
+        if t_s >= self._next_log:
+            log.info("eco hook t=%.0f s: %d eco vehicles driving, %d plans solved, %d kept, "
+                     "planning %.1f s so far", t_s, len(self.active), self.n_plans, self.n_kept,
+                     self.plan_wall_s)
+            self._next_log += self._log_every
 
     def _still_valid(self, plan: Plan, old_key: tuple | None, key: tuple, wins: list, t_s: float,
                      x0: float, v0: float) -> bool:
@@ -221,9 +225,9 @@ class EcoDrivingHook(StepHook):
                 self._queue_rows.append((t_s, lane_id, sig.name, now, fut, h))
 
     def on_end(self, sim: Any) -> None:
-        log.info("eco hook: %d plans solved, %d kept (still valid), planning %.1f s (%.2f ms per "
-                 "solve), %d stop plans, %d with slack; hook total %.1f s", self.n_plans,
-                 self.n_kept, self.plan_wall_s, 1e3 * self.plan_wall_s / max(self.n_plans, 1),
+        log.info("eco hook: %d plans solved, %d kept (still valid), planning (windows + QPs) "
+                 "%.1f s, %d stop plans, %d with slack; hook total %.1f s", self.n_plans,
+                 self.n_kept, self.plan_wall_s,
                  self.n_stop_plans, self.n_slack_plans, self.hook_wall_s)
 
     # -- results -------------------------------------------------------------------------------
@@ -234,7 +238,8 @@ class EcoDrivingHook(StepHook):
         return pd.DataFrame(self._queue_rows, columns=QUEUE_EST_COLUMNS)
 
     def stats(self) -> dict[str, Any]:
+        ticks = self.n_plans + self.n_kept
         return {"n_plans": self.n_plans, "plan_wall_s": round(self.plan_wall_s, 3),
-                "plan_ms_mean": round(1e3 * self.plan_wall_s / max(self.n_plans, 1), 3),
+                "plan_ms_per_tick": round(1e3 * self.plan_wall_s / max(ticks, 1), 3),
                 "hook_wall_s": round(self.hook_wall_s, 3), "n_stop_plans": self.n_stop_plans,
                 "n_plans_with_slack": self.n_slack_plans, "n_plans_kept": self.n_kept}
