@@ -158,9 +158,11 @@ def simulate_eq6(theta: Sequence[float], drive: pd.DataFrame, t_cat0_c: float | 
     out = np.empty(len(t))
     x = float(drive["t_cat_c"].iloc[0]) if t_cat0_c is None else float(t_cat0_c)
     out[0] = x
-    for k in range(len(dt)):  # sequential by nature; ~1 us per step
-        x = ta[k] + (x - ta[k]) * decay[k] + drive_term[k]
-        out[k + 1] = x
+    xs = [x]
+    for a_k, d_k, b_k in zip(ta.tolist(), decay.tolist(), drive_term.tolist()):  # sequential
+        x = a_k + (x - a_k) * d_k + b_k
+        xs.append(x)
+    out[:] = xs
     return out
 
 
