@@ -203,6 +203,7 @@ def run_simulation(cfg: TrafficConfig, net_dir: Path | str, signals: dict[str, A
         for h in hooks:
             h.on_end(sim)
         t_last = sim.simulation.getTime()
+        n_pending = len(sim.simulation.getPendingVehicles())   # due but not inserted (blocked entry)
     finally:
         sim.close()
     wall = time.perf_counter() - wall0
@@ -217,7 +218,8 @@ def run_simulation(cfg: TrafficConfig, net_dir: Path | str, signals: dict[str, A
         "seed": cfg.seed, "t_end_s": t_last, "wall_s": round(wall, 3), "steps": step,
         "n_through_demand": n_thr, "n_through_departed": len(depart),
         "n_through_arrived": len(arrived), "n_teleported_through": len(teleported),
-        "n_collisions": int(n_collisions), "incomplete_ids": incomplete,
+        "n_collisions": int(n_collisions), "n_pending_insertion_end": n_pending,
+        "incomplete_ids": incomplete,
         "eco_ids": sorted(eco), "switched_ids": sorted(switched), "rows": int(len(df)),
         "route_length_m": length,
     }
