@@ -15,6 +15,7 @@ defaults:
   - traffic: plymouth
   - ego: paper
   - forecast: paper
+  - mpc: default
   - _self_
 
 seed: 0   # master seed; every random stream derives from it

@@ -1,5 +1,5 @@
 # Multi-horizon economic MPC (paper section 4, Eq. 7-12; SPEC section 6). Method: src/iptm/control/mpc.py
-solver: ipopt            # ipopt | fatrop (both ship with casadi 3.8)
+solver: fatrop           # fatrop | ipopt (both ship with casadi 3.8); benchmarks/mpc_solve.py compares them
 h_r: 5                   # short receding horizon, steps (paper Scenario I/II: H_r = 5; sweep: 20)
 dt1_s: 1.0               # short-range step (paper: delta_t1 = 1 s)
 dt2_s: 10.0              # long-range step to the predicted trip end (paper: delta_t2 = 10 s)
@@ -38,7 +38,7 @@ solver_options:
   ipopt:
     print_level: 0
     sb: "yes"
-    max_iter: 200
+    max_iter: 100
     tol: 1.0e-6
     acceptable_tol: 1.0e-4
     acceptable_iter: 5
@@ -49,6 +49,6 @@ solver_options:
     mu_init: 1.0e-3
   fatrop:
     print_level: 0
-    max_iter: 200
+    max_iter: 100
     tol: 1.0e-6
     mu_init: 1.0e-3
