@@ -71,7 +71,7 @@ def test_noise_is_seeded(cat_cfg, vehicle):
     c = simulate_standin(cat_cfg.standin, vehicle, ops, 200.0, 100.0, np.random.default_rng([0, 2]))
     pd.testing.assert_frame_equal(a, b)
     assert not np.allclose(a["t_cat_c"], c["t_cat_c"])
-    noise = a["t_cat_c"] - a["t_pipe_c"] * 0 - a["t_cat_true_c"]
+    noise = a["t_cat_c"] - a["t_cat_true_c"]
     assert 1.0 < noise.std() < 4.0    # configured 2 C plus the sensor lag offset
 
 
