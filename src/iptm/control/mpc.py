@@ -313,7 +313,7 @@ class MPCController:
 
     def _initial_guess(self, nlp: _NLP, sp: np.ndarray, x0: np.ndarray, t_now: float,
                        levels: np.ndarray):
-        if self.cfg.warm_start and self._prev is not None:
+        if self._prev is not None:
             return self._shifted(nlp, sp, x0, t_now)
         # cold: roll the NLP's own model out under the rule-based controller (charge sustaining,
         # thermally safe), slacks set to the violations of that rollout
@@ -369,13 +369,24 @@ class MPCController:
 
     # --- the controller --------------------------------------------------------------------------
 
-    def command(self, k: int, state: PlantState) -> Command:
+    def solve(self, k: int, state: PlantState, warm: bool | None = None):
+        """Solve the NLP of step k from ``state`` without changing the controller (no stats, no
+        stored plan). ``warm``: start from the shifted previous solution (default: the config's
+        ``warm_start``) or from the cold rule-based rollout. Returns (nlp, stage params, result
+        dict or None, solution vector or None, status, success, iterations, solve ms)."""
         pv = self.preview.at(k, state.p_trac_w)
         self.last_preview = pv
         levels = self._levels(state.t_cat_c)
         nlp, sp = self._stages(pv)
         x0 = np.array([state.soc, state.t_cl_c, state.t_cat_c])
-        w0, lx0, lg0 = self._initial_guess(nlp, sp, x0, state.t_s, levels)
+        use_warm = self.cfg.warm_start if warm is None else warm
+        prev = self._prev
+        if not use_warm:
+            self._prev = None
+        try:
+            w0, lx0, lg0 = self._initial_guess(nlp, sp, x0, state.t_s, levels)
+        finally:
+            self._prev = prev
         pvec = np.concatenate([x0, levels, sp.ravel()])
         t0 = time.perf_counter()
         try:
@@ -388,6 +399,10 @@ class MPCController:
         except RuntimeError as err:  # evaluation errors inside the solver
             solve_ms = (time.perf_counter() - t0) * 1e3
             status, success, iters, res, w = f"exception: {err}"[:80], False, -1, None, None
+        return nlp, sp, pv, res, w, status, success, iters, solve_ms
+
+    def command(self, k: int, state: PlantState) -> Command:
+        nlp, sp, pv, res, w, status, success, iters, solve_ms = self.solve(k, state)
         self.stats.solve_ms.append(solve_ms)
         self.stats.statuses.append(status)
         self.stats.iterations.append(iters)

@@ -1,0 +1,146 @@
+"""Closed-loop MPC on short UDDS pieces (the ego trips come from the traffic stage; the cycle is a
+stand-in with the same plant). Each run is a few hundred seconds at most."""
+import numpy as np
+import pytest
+import yaml
+
+from iptm.config import load_config
+from iptm.forecast.preview import smoothed_forecast
+from iptm.sim.cycles import load_cycle
+from iptm.sim.run import RunSpec, execute_run, parse_run_id, run_id
+
+
+def _trace(n):
+    return load_cycle("udds").iloc[:n + 1].reset_index(drop=True)
+
+
+@pytest.fixture(scope="module")
+def pair(tmp_path_factory):
+    """Rule-based baseline and MPC with exact full preview on the first 240 s of UDDS."""
+    cfg = load_config()
+    tr = _trace(240)
+    out = tmp_path_factory.mktemp("runs")
+    rule = execute_run(RunSpec("udds", "normal", "rule"), cfg, tr, out_dir=out / "rule")
+    mpc = execute_run(RunSpec("udds", "normal", "mpc", "exact", 5), cfg, tr, out_dir=out / "mpc")
+    return cfg, rule, mpc, out
+
+
+def test_mpc_exact_preview_uses_no_more_corrected_fuel_than_baseline(pair):
+    _, rule, mpc, _ = pair
+    assert mpc.summary["fuel_corr_g"] <= rule.summary["fuel_corr_g"]
+    assert mpc.summary["fallbacks"] <= 0.05 * 240   # failed solves are rare and counted
+
+
+def test_constraints_hold_on_the_plant_within_margins(pair):
+    cfg, _, mpc, _ = pair
+    c = cfg["constraints"]
+    tr = mpc.trajectory
+    assert tr["soc"].min() >= c["soc_min"] - c["margin_soc"]
+    assert tr["soc"].max() <= c["soc_max"] + c["margin_soc"]
+    assert tr["t_cl_c"].min() >= c["t_cl_min_c"] - c["margin_t_c"]
+    assert tr["t_cl_c"].max() <= c["t_cl_max_c"] + c["margin_t_c"]
+    assert tr["t_cat_c"].min() >= c["t_cat_min_c"] - c["margin_t_c"]   # starts at light-off
+    for v in mpc.summary["violations"]:
+        assert v["constraint"] != "soc_end"
+        limit = c["margin_soc"] if v["constraint"].startswith("soc") else c["margin_t_c"]
+        assert v["magnitude"] <= limit, v
+
+
+def test_terminal_soc_within_one_percent(pair):
+    _, _, mpc, _ = pair
+    s = mpc.summary
+    assert abs(s["soc_end"] - s["soc_init"]) <= 0.01 * s["soc_init"] + 1e-9
+
+
+def test_run_outputs(pair):
+    _, _, mpc, out = pair
+    d = out / "mpc"
+    import json
+    import pandas as pd
+    summ = json.loads((d / "summary.json").read_text())
+    for key in ("fuel_g", "fuel_corr_g", "solve_ms_median", "solve_ms_p95", "solve_ms_max",
+                "fallbacks", "wall_s", "engine_on_ratio", "violations"):
+        assert key in summ, key
+    assert summ["solve_ms_median"] <= summ["solve_ms_p95"] <= summ["solve_ms_max"]
+    tr = pd.read_parquet(d / "trajectory.parquet")
+    assert {"solve_ms", "solver_status", "mpc_iter"} <= set(tr.columns)
+    assert tr["solve_ms"].iloc[:-1].notna().all() and len(tr) == 241
+    # every step's applied battery power closes the bus balance the plant reports
+    assert np.allclose(tr["p_bat_w"], tr["p_trac_w"] - tr["p_eng_w"] + 680.0 * (tr.index < 240), atol=1e-6)
+    conf = yaml.safe_load((d / "config.yaml").read_text())
+    assert conf["run"]["run_id"] == "udds-normal-mpc-exact-hr5" and conf["mpc"]["h_r"] == 5
+
+
+def test_infeasible_catalyst_floor_is_recorded_not_raised():
+    """A T_cat floor far above what the engine can hold (Eq. 6 settles near 900 C at 30 kW and below):
+    the run completes, the violation is in the summary and the solves are counted infeasible."""
+    cfg = load_config(["constraints.t_cat_min_c=1100", "conditions.t_cat0_c=1100"])
+    r = execute_run(RunSpec("udds", "normal", "mpc", "exact", 5), cfg, _trace(40))
+    names = [v["constraint"] for v in r.summary["violations"]]
+    assert "t_cat_min" in names
+    assert r.summary["infeasible_solves"] > 0
+
+
+def test_solver_failures_fall_back_and_are_counted():
+    cfg = load_config(["mpc.solver_options.fatrop.max_iter=1", "mpc.solver_options.ipopt.max_iter=1"])
+    r = execute_run(RunSpec("udds", "normal", "mpc", "exact", 5), cfg, _trace(30))
+    st = r.trajectory["solver_status"].iloc[:-1]
+    failed = (r.trajectory["mpc_fallback"].iloc[:-1] != "none").sum()
+    assert r.summary["fallbacks"] == failed > 0
+    assert sum(r.summary["fallback_kinds"].values()) == failed
+    assert len(st) == 30
+
+
+@pytest.mark.xfail(strict=True, reason="non-convex NLP (engine on/off indicator): warm and cold "
+                   "starts reach different local optima at some steps; issue 5 report")
+def test_warm_start_changes_time_not_solution(vehicle, setup):
+    """The same NLP (step k of a closed loop) solved from the shifted previous solution and from
+    the cold rule-based rollout reaches the same optimum, in fewer iterations when warm.
+
+    Known limit (strict xfail, see the report of issue 5): the engine on/off indicator makes the
+    NLP non-convex; at some steps of UDDS the warm and the cold start land in local optima whose
+    objectives differ by several percent (either can be the cheaper one)."""
+    from iptm.config import validate_group
+    from iptm.control.mpc import MPCController
+    from iptm.forecast.preview import PreviewBuilder
+    from iptm.sim.plant import simulate
+
+    cfg = load_config()
+    tr = _trace(120)
+    g = {k: validate_group(k, cfg[k]) for k in ("conditions", "constraints", "plant", "baseline", "mpc")}
+    pb = PreviewBuilder(vehicle, tr, g["mpc"].h_r, g["mpc"].dt2_s, 680.0, "exact")
+    ctl = MPCController(vehicle, g["conditions"], g["constraints"], g["plant"], g["mpc"], pb, g["baseline"])
+    states = []
+
+    class Recorder:
+        def command(self, k, st):
+            states.append(st)
+            return ctl.command(k, st)
+
+    simulate(vehicle, tr["v_mps"].to_numpy(), g["conditions"], g["constraints"], Recorder(), g["plant"])
+    compared = 0
+    for k in (30, 60, 90):
+        ctl2 = MPCController(vehicle, g["conditions"], g["constraints"], g["plant"], g["mpc"], pb, g["baseline"])
+        for j in range(k):           # rebuild the warm start history up to step k
+            ctl2.command(j, states[j])
+        *_, rw, ww, _, ok_w, it_w, _ = ctl2.solve(k, states[k], warm=True)
+        *_, rc, wc, _, ok_c, it_c, _ = ctl2.solve(k, states[k], warm=False)
+        if not (ok_w and ok_c):
+            continue
+        compared += 1
+        assert float(rw["f"]) == pytest.approx(float(rc["f"]), rel=1e-4)
+        assert np.max(np.abs(ww[:8] - wc[:8])) < 1e-3   # x_0 and the first stage's inputs
+        assert it_w <= it_c
+    assert compared >= 2
+
+def test_run_id_roundtrip_and_errors():
+    assert run_id("bin7", "eco", "mpc", "estimated", 5) == "bin7-eco-mpc-estimated-hr5"
+    assert run_id("bin8", "normal", "rule") == "bin8-normal-rule"
+    for rid in ("bin7-eco-mpc-estimated-hr5", "bin8-normal-rule", "udds-normal-mpc-exact-hr20-cold"):
+        assert parse_run_id(rid).run_id == rid
+    with pytest.raises(ValueError, match="preview='psychic'"):
+        RunSpec("bin7", "eco", "mpc", "psychic", 5)
+    with pytest.raises(ValueError, match="takes no preview"):
+        RunSpec("bin7", "eco", "rule", "exact", 5)
+    with pytest.raises(ValueError, match="drive=.sporty."):
+        parse_run_id("bin7-sporty-rule")
