@@ -29,17 +29,19 @@ corridor_length_m: 4125.0     # entry 300 m before Green + 3525 m [ISSUE] + 300 
 cycle_s: 100.0                # [PAPER] common cycle
 yellow_s: 4.0                 # ITE change interval for ~40 mph approaches (3.5-4.5 s)
 all_red_s: 2.0                # typical red clearance
+right_turn_on_red: true       # permitted in Michigan unless posted (MCL 257.612)
 # Green wave for the ego direction: offset_k = first_offset_s + (pos_k - pos_1) / progression_speed
 # (mod cycle), i.e. the main green starts when a platoon leaving J1 at the start of green arrives.
 progression_speed_mps: 15.6   # 35 mph design speed, just below the 40 mph limit
 first_offset_s: 0.0
 # Main (corridor) green per intersection: signal timing is not public; the splits give each side
 # street a green proportional to its critical lane volume (Webster-style, x ~ 0.8) and the rest to
-# the corridor. Side green = cycle - main green - 2 (yellow + all red).
+# the corridor. Side green = cycle - main green - opposite lead - 2 (yellow + all red). Checked in a
+# 1 h run: no approach queues back to its entry except where noted in docs (see the closing report).
 intersections:
   - name: Green          # PTE index 5; 4-leg. Turns: PTE beta[5]
     pos_m: 300.0
-    main_green_s: 58.0
+    main_green_s: 54.0
     ego_turns: {left: 0.045, right: 0.050}        # column 1 (westbound)
     opposite_turns: {left: 0.224, right: 0.068}   # column 2 (eastbound)
     side_right: {vph: 699, lanes: 2, length_m: 300, turns: {left: 0.522, right: 0.226}}  # north: Demand[5][1], column 3
@@ -73,10 +75,12 @@ intersections:
     side_left:  {vph: 63, lanes: 1, length_m: 300, turns: {left: 0.286, right: 0.603}}   # south: Demand[1][1]
   - name: Barton         # PTE index 0; T junction, side leg on the north (= ego's right). Turns: PTE beta[0]
     pos_m: 3825.0        # +1035 m [ISSUE]
-    main_green_s: 70.0
+    main_green_s: 60.0
+    opposite_lead_s: 10.0 # protected lead for the heavy eastbound left (0.396 x 857 veh/h); with a
+                         # permissive left only, the eastbound queue spilled back to its entry
     ego_turns: {left: 0.000, right: 0.181}
     opposite_turns: {left: 0.396, right: 0.000}
-    side_right: {vph: 200, lanes: 1, length_m: 300, turns: {left: 0.270, right: 0.730}}  # north: Demand[0][1]
+    side_right: {vph: 200, lanes: 2, length_m: 300, turns: {left: 0.270, right: 0.730}}  # north: Demand[0][1]; 2 lanes take the heavy eastbound left
 # Corridor entry volumes (veh/h). Ego direction (westbound, entering east of Green): PTE gives
 # 1112 veh/h, which with the through ratios above (product 0.4182) would put ~1860 vehicles on the
 # whole ego route in 4 h. The paper's simulation had 1531; we use 915 veh/h, the entry volume that

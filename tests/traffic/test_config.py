@@ -46,7 +46,7 @@ def test_turn_fractions_above_one():
 def test_green_longer_than_cycle():
     cfg = _traffic()
     cfg["intersections"][2]["main_green_s"] = 95.0
-    with pytest.raises(ConfigError, match=r"(?i)'Nixon': main_green_s=95.0 leaves no side green"):
+    with pytest.raises(ConfigError, match=r"(?i)'Nixon': main_green_s=95.0 \+ opposite_lead_s=0.0 leaves no side green"):
         validate_group("traffic", cfg)
 
 

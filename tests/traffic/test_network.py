@@ -22,11 +22,15 @@ def test_six_signals_cycle_offsets(tcfg, built):
         prog = tls[s["tls_id"]].getPrograms()["0"]
         durs = [p.duration for p in prog.getPhases()]
         assert sum(durs) == pytest.approx(tcfg.cycle_s) == pytest.approx(100.0)
-        assert durs[0] == tcfg.intersections[k].main_green_s == s["green_s"]
+        lead = tcfg.intersections[k].opposite_lead_s
+        assert durs[1 if lead > 0 else 0] == tcfg.intersections[k].main_green_s == s["green_s"]
+        assert (durs[0] == lead) if lead > 0 else True
         assert float(prog.getOffset() if hasattr(prog, "getOffset") else prog._offset) == pytest.approx(s["offset_s"]) == pytest.approx(tcfg.offset_of(k))
-        # green wave: offset grows with the travel time at the progression speed
+        # green wave: the ego green starts later by the travel time at the progression speed
         dt = (tcfg.intersections[k].pos_m - tcfg.intersections[0].pos_m) / tcfg.progression_speed_mps
-        assert (s["offset_s"] - signals["intersections"][0]["offset_s"]) % 100.0 == pytest.approx(round(dt) % 100.0)
+        g0 = signals["intersections"][0]["ego_green_start_s"]
+        assert (s["ego_green_start_s"] - g0) % 100.0 == pytest.approx(round(dt) % 100.0)
+        assert s["ego_green_start_s"] == pytest.approx((s["offset_s"] + lead) % 100.0)
         assert s["red_s"] == pytest.approx(100.0 - s["green_s"] - s["yellow_s"])
         # stop line just upstream of the junction centre
         assert tcfg.intersections[k].pos_m - 20 < s["pos_m"] < tcfg.intersections[k].pos_m

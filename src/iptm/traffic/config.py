@@ -45,6 +45,9 @@ class Intersection(Strict):
     name: str = Field(min_length=1)
     pos_m: float = Field(gt=0, description="junction centre along the ego route from entry")
     main_green_s: float = Field(gt=0, description="green of the corridor (both directions)")
+    opposite_lead_s: float = Field(default=0.0, ge=0, description=(
+        "protected green for the opposite direction (its lefts included) just before the main "
+        "green; the ego direction is red meanwhile"))
     offset_s: float | None = Field(default=None, description="explicit offset; None = green wave")
     ego_turns: Turns
     opposite_turns: Turns
@@ -78,6 +81,7 @@ class TrafficConfig(Strict):
     cycle_s: float = Field(gt=0)
     yellow_s: float = Field(ge=0)
     all_red_s: float = Field(ge=0)
+    right_turn_on_red: bool
     progression_speed_mps: float = Field(gt=0, description="green-wave speed for offsets")
     first_offset_s: float = Field(ge=0, description="offset of intersection 1")
     intersections: list[Intersection] = Field(min_length=1)
@@ -108,12 +112,13 @@ class TrafficConfig(Strict):
                     f"intersection {i.name!r} pos_m={i.pos_m} lies beyond the corridor end "
                     f"(corridor_length_m={self.corridor_length_m}; allowed: pos_m < "
                     f"{self.corridor_length_m - 20})")
-            side = self.cycle_s - i.main_green_s - 2 * (self.yellow_s + self.all_red_s)
+            side = self.cycle_s - i.main_green_s - i.opposite_lead_s - 2 * (self.yellow_s + self.all_red_s)
             if side <= 0:
                 raise ValueError(
-                    f"intersection {i.name!r}: main_green_s={i.main_green_s} leaves no side green in "
-                    f"a cycle_s={self.cycle_s} with yellow_s={self.yellow_s}, all_red_s={self.all_red_s}"
-                    f" (allowed: main_green_s < {self.cycle_s - 2 * (self.yellow_s + self.all_red_s)})")
+                    f"intersection {i.name!r}: main_green_s={i.main_green_s} + opposite_lead_s="
+                    f"{i.opposite_lead_s} leaves no side green in a cycle_s={self.cycle_s} with "
+                    f"yellow_s={self.yellow_s}, all_red_s={self.all_red_s} (allowed: main_green_s + "
+                    f"opposite_lead_s < {self.cycle_s - 2 * (self.yellow_s + self.all_red_s)})")
             if i.offset_s is not None and not 0 <= i.offset_s < self.cycle_s:
                 raise ValueError(f"intersection {i.name!r}: offset_s={i.offset_s} must be in [0, cycle_s)")
         if self.first_offset_s >= self.cycle_s:
@@ -126,16 +131,23 @@ class TrafficConfig(Strict):
 
     # ---- derived signal timing (ego direction) ----
     def offset_of(self, k: int) -> float:
-        """Offset of intersection ``k`` (0-based): explicit, or the green wave at
-        ``progression_speed_mps`` measured from intersection 1."""
+        """SUMO program offset (start of phase 0) of intersection ``k`` (0-based): explicit, or
+        the green wave: the ego direction's green starts ``(pos_k - pos_1) / progression_speed``
+        after intersection 1's (which starts at ``first_offset_s``), i.e. phase 0 (the opposite
+        lead, if any) starts ``opposite_lead_s`` earlier."""
         inter = self.intersections[k]
         if inter.offset_s is not None:
             return float(inter.offset_s)
         d = inter.pos_m - self.intersections[0].pos_m
-        return float(round(self.first_offset_s + d / self.progression_speed_mps) % self.cycle_s)
+        green = round(self.first_offset_s + d / self.progression_speed_mps)
+        return float((green - inter.opposite_lead_s) % self.cycle_s)
+
+    def ego_green_start_of(self, k: int) -> float:
+        return float((self.offset_of(k) + self.intersections[k].opposite_lead_s) % self.cycle_s)
 
     def side_green_of(self, k: int) -> float:
-        return self.cycle_s - self.intersections[k].main_green_s - 2 * (self.yellow_s + self.all_red_s)
+        i = self.intersections[k]
+        return self.cycle_s - i.main_green_s - i.opposite_lead_s - 2 * (self.yellow_s + self.all_red_s)
 
 
 class EgoBinRule(Strict):

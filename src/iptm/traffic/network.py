@@ -11,10 +11,12 @@ Naming (used by the simulation, the eco stage and the map):
 - side legs ``J{k}_L`` / ``J{k}_R`` (left / right of the ego direction), edges ``J{k}_L_in`` (towards
   the corridor) and ``J{k}_L_out``.
 
-Signal plan of every intersection (ego-direction view; phase 0 starts at ``offset_s`` + m cycle,
-as SUMO's ``offset`` does): 0 main green, 1 main yellow, 2 all red, 3 side green, 4 side yellow,
-5 all red. Left turns are permissive (``g``: they yield to opposing traffic). The ego direction
-turns red at ``red_onset_s = (offset_s + main_green_s + yellow_s) mod cycle_s``.
+Signal plan of every intersection (phase 0 starts at ``offset_s`` + m cycle, as SUMO's ``offset``
+does): [opposite lead: the opposite direction's protected green, only if ``opposite_lead_s`` > 0],
+main green (both corridor directions), main yellow, all red, side green, side yellow, all red.
+Left turns are permissive (``g``: they yield to opposing traffic); with ``right_turn_on_red`` a
+red right-turn link shows ``s`` (stop, then turn when clear). The ego direction turns green at ``ego_green_start_s = offset_s + opposite_lead_s`` and red at
+``red_onset_s = (ego_green_start_s + main_green_s + yellow_s) mod cycle_s``.
 """
 from __future__ import annotations
 
@@ -123,30 +125,38 @@ _COMMON_NETCONVERT = ["--no-turnarounds", "true", "--offset.disable-normalizatio
                       "--tls.default-type", "static", "--no-warnings", "true"]
 
 
-def _tl_states(net: Any, tls_id: str) -> tuple[dict[str, str], int]:
-    """State strings of the six phases of one TLS from its connections."""
+def _tl_states(net: Any, tls_id: str, rtor: bool) -> tuple[dict[str, str], int]:
+    """State strings of the phases of one TLS from its connections. With ``rtor`` (right turn on
+    red), a right-turn link that is red shows ``s`` instead: stop, then go when clear."""
     tls = net.getTLS(tls_id)
     n_links = 1 + max(link[2] for link in tls.getConnections())
     main_g = ["r"] * n_links
     side_g = ["r"] * n_links
-    is_main = [False] * n_links
+    lead_g = ["r"] * n_links
+    right = [False] * n_links
     for in_lane, out_lane, idx in tls.getConnections():
         edge = in_lane.getEdge()
         conn = next(c for c in in_lane.getOutgoing() if c.getToLane() == out_lane)
         left = conn.getDirection() in ("l", "L", "t")
+        right[idx] = conn.getDirection() in ("r", "R")
         main = edge.getID().startswith(("ego_", "opp_"))  # bays included
-        is_main[idx] = main
         if main:
             main_g[idx] = "g" if left else "G"
+            if edge.getID().startswith("opp_"):
+                lead_g[idx] = "G"               # protected, lefts included
         else:
             side_g[idx] = "g" if left else "G"
 
-    def yellow(green: list[str]) -> str:
-        return "".join("y" if c in "Gg" else "r" for c in green)
+    def red_right(st: list[str]) -> str:
+        return "".join("s" if (rtor and c == "r" and right[i]) else c for i, c in enumerate(st))
+
+    def yellow(green: list[str]) -> list[str]:
+        return ["y" if c in "Gg" else "r" for c in green]
 
     states = {
-        "main_green": "".join(main_g), "main_yellow": yellow(main_g), "all_red": "r" * n_links,
-        "side_green": "".join(side_g), "side_yellow": yellow(side_g),
+        "lead": red_right(lead_g), "main_green": red_right(main_g), "main_yellow": red_right(yellow(main_g)),
+        "all_red": red_right(["r"] * n_links),
+        "side_green": red_right(side_g), "side_yellow": red_right(yellow(side_g)),
     }
     return states, n_links
 
@@ -162,11 +172,13 @@ def _signal_table(cfg: TrafficConfig, stop_pos: list[float]) -> dict[str, Any]:
     c = cfg.cycle_s
     for k, inter in enumerate(cfg.intersections):
         off = cfg.offset_of(k)
-        red_onset = (off + inter.main_green_s + cfg.yellow_s) % c
+        green_start = cfg.ego_green_start_of(k)
+        red_onset = (green_start + inter.main_green_s + cfg.yellow_s) % c
         out.append({
             "name": inter.name, "tls_id": f"J{k + 1}", "index": k + 1,
             "pos_m": round(stop_pos[k], 3), "junction_pos_m": inter.pos_m,
-            "cycle_s": c, "offset_s": off, "red_onset_s": red_onset,
+            "cycle_s": c, "offset_s": off, "ego_green_start_s": green_start,
+            "opposite_lead_s": inter.opposite_lead_s, "red_onset_s": red_onset,
             "green_s": inter.main_green_s, "yellow_s": cfg.yellow_s,
             "red_s": c - inter.main_green_s - cfg.yellow_s,
             "side_green_s": cfg.side_green_of(k), "all_red_s": cfg.all_red_s,
@@ -213,10 +225,11 @@ def build_network(cfg: TrafficConfig, out_dir: Path | str) -> BuiltNetwork:
     tll = ET.Element("tlLogics")
     for k, inter in enumerate(cfg.intersections):
         tid = f"J{k + 1}"
-        st, _ = _tl_states(net, tid)
+        st, _ = _tl_states(net, tid, cfg.right_turn_on_red)
         tl = ET.SubElement(tll, "tlLogic", id=tid, type="static", programID="0",
                            offset=f"{cfg.offset_of(k):.1f}")
-        phases = [(inter.main_green_s, st["main_green"]), (cfg.yellow_s, st["main_yellow"]),
+        phases = [(inter.opposite_lead_s, st["lead"]),
+                  (inter.main_green_s, st["main_green"]), (cfg.yellow_s, st["main_yellow"]),
                   (cfg.all_red_s, st["all_red"]), (cfg.side_green_of(k), st["side_green"]),
                   (cfg.yellow_s, st["side_yellow"]), (cfg.all_red_s, st["all_red"])]
         for dur, state in phases:
