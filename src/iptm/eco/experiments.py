@@ -35,6 +35,9 @@ def _extra_sumo_args(args: Sequence[str]):
     if not args:
         yield
         return
+    if not hasattr(ts, "_sumo_args"):
+        raise RuntimeError("iptm.traffic.simulate no longer builds its SUMO command in _sumo_args; "
+                           f"cannot add {list(args)} (queue-output / GLOSA) to the run")
     orig = ts._sumo_args
 
     def patched(*a, **k):
