@@ -29,19 +29,22 @@ corridor_length_m: 4125.0     # entry 300 m before Green + 3525 m [ISSUE] + 300 
 cycle_s: 100.0                # [PAPER] common cycle
 yellow_s: 4.0                 # ITE change interval for ~40 mph approaches (3.5-4.5 s)
 all_red_s: 2.0                # typical red clearance
-right_turn_on_red: true       # permitted in Michigan unless posted (MCL 257.612)
+right_turn_on_red: false      # legal in Michigan unless posted; off: with it the Huron Pkwy approaches gridlocked after ~3 h (more side traffic merges into the corridor)
 # Green wave for the ego direction: offset_k = first_offset_s + (pos_k - pos_1) / progression_speed
 # (mod cycle), i.e. the main green starts when a platoon leaving J1 at the start of green arrives.
 progression_speed_mps: 15.6   # 35 mph design speed, just below the 40 mph limit
 first_offset_s: 0.0
 # Main (corridor) green per intersection: signal timing is not public; the splits give each side
 # street a green proportional to its critical lane volume (Webster-style, x ~ 0.8) and the rest to
-# the corridor. Side green = cycle - main green - opposite lead - 2 (yellow + all red). Checked in a
-# 1 h run: no approach queues back to its entry except where noted in docs (see the closing report).
+# the corridor. Side green = cycle - main green - opposite lead - 2 (yellow + all red).
+# Known limit (4 h run, seed 0): the PTE volumes oversaturate the Green Rd side streets, Huron Pkwy
+# north and the eastbound entry with this two-phase plan: SUMO holds their excess outside the
+# network (mean insertion delay 10-16 min, ~4 % of all vehicles never enter). The ego direction
+# is not affected: every through vehicle completes, mean trip 295 s (free flow 230 s).
 intersections:
   - name: Green          # PTE index 5; 4-leg. Turns: PTE beta[5]
     pos_m: 300.0
-    main_green_s: 54.0
+    main_green_s: 58.0
     ego_turns: {left: 0.045, right: 0.050}        # column 1 (westbound)
     opposite_turns: {left: 0.224, right: 0.068}   # column 2 (eastbound)
     side_right: {vph: 699, lanes: 2, length_m: 300, turns: {left: 0.522, right: 0.226}}  # north: Demand[5][1], column 3

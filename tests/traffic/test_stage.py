@@ -5,7 +5,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from iptm.config import load_config
+from iptm.config import load_config, validate_group
 from iptm.io import atomic_write_json, atomic_write_parquet
 
 pytestmark = pytest.mark.slow
@@ -47,3 +47,22 @@ def test_stage_files(tcfg, built, sim_run, tmp_path):
         fc = pd.read_parquet(tmp_path / f"ego/bin{b}/forecast.parquet")
         assert fc["n"].iloc[0] == counts[b] - 1                  # the ego is excluded
         assert fc["n"].iloc[0] > 0 and list(fc.columns) == ["t_rel_s", "v_mean_mps", "v_std_mps", "n"]
+
+
+def test_red_arrivals_stop_green_arrivals_pass(tcfg, built, sim_run):
+    """Physics of the coordination (paper Remark 3): vehicles predicted to reach stop line 1 in
+    the first 20 s of its red stop there; those predicted 50-80 s after red onset (green) do not."""
+    from iptm.forecast.binning import predict_arrivals, stop_stats, trips
+
+    d, signals = built
+    fcfg = validate_group("forecast", load_config()["forecast"])
+    arr = predict_arrivals(sim_run.trajectories, signals, fcfg)
+    tm = trips(sim_run.trajectories, 1.0)
+    red = arr[arr["bin"].isin([1, 2])]
+    green = arr[arr["bin"].isin([6, 7, 8])]
+    assert len(red) >= 3 and len(green) >= 3
+    st_red = stop_stats(tm, red, signals["intersections"][0]["pos_m"])
+    st_green = stop_stats(tm, green, signals["intersections"][0]["pos_m"])
+    assert (st_red["stop_share"] == 1.0).all()
+    assert (st_red["stop_s_mean"] > 10.0).all()
+    assert (st_green["stop_share"] <= 0.2).all()
