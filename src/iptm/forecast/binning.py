@@ -117,11 +117,12 @@ def _profile(trip_list: list[pd.DataFrame], dt: float, ddof: int) -> pd.DataFram
         mat[j, : len(tr)] = tr["v_mps"].to_numpy()
     n = np.sum(~np.isnan(mat), axis=0)
     mean = np.nanmean(mat, axis=0)
-    if ddof == 0:
-        std = np.nanstd(mat, axis=0)
-    else:
-        with np.errstate(invalid="ignore", divide="ignore"):
-            std = np.where(n > 1, np.nanstd(mat, axis=0, ddof=1) if mat.shape[0] > 1 else 0.0, 0.0)
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)      # ddof=1 on a single trip
+        std = np.nanstd(mat, axis=0, ddof=ddof)
+    std = np.where(n > ddof, std, 0.0)
     return pd.DataFrame({"t_rel_s": np.arange(n_max) * dt, "v_mean_mps": mean,
                          "v_std_mps": np.nan_to_num(std), "n": n.astype("int64")})
 
