@@ -32,11 +32,33 @@ def slices(*groups):
 
 
 include: "workflow/rules/cycle.smk"
+include: "workflow/rules/traffic.smk"
+include: "workflow/rules/eco.smk"
 include: "workflow/rules/catalyst.smk"
+include: "workflow/rules/runs.smk"
+
+
+# every figure the pipeline draws (the figure index and `all` list them)
+FIGURES = [
+    *rules.cycle_figure.output,
+    *rules.catalyst_figure.output,
+    *[f for k, f in rules.traffic_figures.output.items()],
+    *rules.eco_figures.output,
+]
+
+
+include: "workflow/rules/report.smk"
+
+
+FIGURES += [*PAPER_FIGS, *TRAJ_FIGS]
 
 
 rule all:
     default_target: True
     input:
-        rules.cycle_figure.output,
-        rules.catalyst_figure.output,
+        FIGURES,
+        rules.figure_index.output,
+        rules.eco_table.output,
+        rules.summary_table.output,
+        rules.claims_table.output,
+        rules.tolerance_check.output,

@@ -1,5 +1,5 @@
 # Which vehicle is the ego of a bin (SPEC section 4). Schema: iptm.traffic.config.EgoConfig.
-bins: [7, 8]                  # paper: ego vehicles of bins 7 and 8
+bins: ${sweep.bins}           # the bins the sweep studies (paper: 7 and 8, conf/sweep/paper.yaml)
 rule: medoid                  # our default: the most typical trip of the bin (smallest summed RMS
                               # speed distance to the other members); the paper's bin-7 ego was an
                               # outlier: set `per_bin: [{bin: 7, rule: quantile, quantile: 0.95}]`

@@ -133,3 +133,22 @@ rule trajectory_figure:
         mem_mb=1000,
     script:
         "../scripts/report_trajectory_figure.py"
+
+
+rule figure_index:
+    """results/figures/README.md: each figure file and the paper figure it reproduces."""
+    input:
+        figures=lambda wc: FIGURES,
+        code=code("report"),
+    output:
+        readme=f"{RES}/figures/README.md",
+    log:
+        f"{RES}/logs/figure_index.log",
+    resources:
+        runtime=1,
+        mem_mb=200,
+    run:
+        from iptm.io import atomic_write_text
+        from iptm.report.figure_index import figure_readme
+
+        atomic_write_text(figure_readme(input.figures), output.readme)

@@ -22,15 +22,18 @@ def soc_corrected_fuel_g(p: VehicleParams, traj: pd.DataFrame, dt_s: float) -> t
     """Fuel plus the fuel equivalent of the net battery energy used (SPEC section 7).
 
     m_eq = E_bat / (LHV * eta_eng * eta_path): the battery energy E_bat drawn over the trip
-    (C * integral of U_oc dSOC) would have to be made by the engine at the trip's mean engine
-    efficiency eta_eng (engine work / fuel energy; the best OOL efficiency if the engine never ran)
-    and stored through the electric path once. Negative E_bat (the trip charged the pack) credits
-    fuel. Returns (fuel_corr_g, eta_eng)."""
+    (C * integral of U_oc dSOC) would have to be made by the engine at its mean efficiency while
+    producing power, eta_eng (engine work / fuel energy over the steps with P_eng > 0; idling
+    burns fuel but makes no work, and would not be extended to recharge the pack), and stored
+    through the electric path once. With no engine work on the trip the best OOL efficiency is
+    used. Negative E_bat (the trip charged the pack) credits fuel. Returns (fuel_corr_g, eta_eng)."""
     fuel_g = float(traj["fuel_gps"].sum() * dt_s)
     lhv = p.engine.lhv_j_per_kg
-    w_eng = float(traj["p_eng_w"].sum() * dt_s)
-    if fuel_g > 0 and w_eng > 0:
-        eta_eng = w_eng / (fuel_g * 1e-3 * lhv)
+    working = traj["p_eng_w"] > 0
+    w_eng = float(traj.loc[working, "p_eng_w"].sum() * dt_s)
+    fuel_working_g = float(traj.loc[working, "fuel_gps"].sum() * dt_s)
+    if fuel_working_g > 0 and w_eng > 0:
+        eta_eng = w_eng / (fuel_working_g * 1e-3 * lhv)
     else:
         eta_eng = 3.6e6 / (min(p.engine.ool_bsfc_g_per_kwh) * 1e-3 * lhv)
     e_bat = battery_chemical_energy_j(p, float(traj["soc"].iloc[0]), float(traj["soc"].iloc[-1]))
