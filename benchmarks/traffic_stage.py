@@ -44,7 +44,7 @@ def main() -> None:
     t0 = time.perf_counter()
     arrivals, profiles = stage.binning(cfg["forecast"], tr / "trajectories.parquet", tr / "sim_summary.json",
                                        tr / "signals.json", res / "bins/arrivals.parquet",
-                                       res / "bins/profiles.parquet")
+                                       res / "bins/profiles.parquet", res / "bins/stops_intersection1.csv")
     times["binning"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     chosen = stage.egos(cfg["ego"], cfg["forecast"], cfg["traffic"], tr / "trajectories.parquet",

@@ -9,3 +9,5 @@ std_ddof: 0                   # population standard deviation over the bin's mem
 include_eco: true             # paper: all CVs on the ego route (eco ones included) feed the bins
 min_members: 3                # a bin profile from fewer trips is refused
 plot_min_n: 10                # figure only: a profile's tail with fewer trips is not drawn
+stop_approach_m: 200.0        # stop table (Remark 3): standstill within 200 m before stop line 1 ...
+stop_speed_mps: 0.5           # ... counted while v < 0.5 m/s

@@ -6,7 +6,7 @@ import pytest
 
 from iptm.config import load_config, validate_group
 from iptm.forecast.binning import (bin_profiles, forecast_for, load_forecast, phase_and_bin,
-                                   predict_arrivals, trips)
+                                   predict_arrivals, stop_stats, trips)
 from iptm.traffic.ego import choose_ego, ego_trip
 
 
@@ -118,3 +118,16 @@ def test_ego_rules(ecfg):
     trip = ego_trip(tm, "d")
     assert trip["t_s"].iloc[0] == 0.0 and np.all(np.diff(trip["t_s"]) == 1.0)
     assert trip["v_mps"].iloc[5] == pytest.approx(10.2)
+
+
+def test_stop_stats_hand_computed():
+    # "r" drives 10 m/s to 200 m (pos 5 + 19.5 s), stands 20 s, drives on; "g" never stops
+    def v_r(t):
+        return 0.0 if 20 <= t < 40 else 10.0
+    traj = pd.concat([_vehicle("r", 0.0, v_r, 60), _vehicle("g", 0.0, lambda t: 10.0, 60)])
+    tm = trips(traj, 1.0)
+    arrivals = pd.DataFrame({"veh_id": ["r", "g"], "depart_s": 0.0, "arrival_s": 0.0,
+                             "phase_s": [5.0, 65.0], "bin": [1, 7]})
+    st = stop_stats(tm, arrivals, stop_line_m=290.0, approach_m=200.0, v_stop_mps=0.5).set_index("bin")
+    assert st.loc[1, "stop_share"] == 1.0 and st.loc[1, "stop_s_mean"] == pytest.approx(20.0)
+    assert st.loc[7, "stop_share"] == 0.0 and st.loc[7, "stop_s_mean_of_stopped"] == 0.0

@@ -20,7 +20,10 @@ def test_stage_files(tcfg, built, sim_run, tmp_path):
     cfg = load_config()
     arrivals, profiles = stage.binning(cfg["forecast"], tmp_path / "traj.parquet", tmp_path / "summary.json",
                                        d / "signals.json", tmp_path / "bins/arrivals.parquet",
-                                       tmp_path / "bins/profiles.parquet")
+                                       tmp_path / "bins/profiles.parquet", tmp_path / "bins/stops.csv")
+    stops = pd.read_csv(tmp_path / "bins/stops.csv")
+    assert list(stops.columns) == ["bin", "n", "stop_share", "stop_s_mean", "stop_s_mean_of_stopped"]
+    assert stops["n"].sum() == len(arrivals)
     assert list(arrivals.columns) == ["veh_id", "depart_s", "arrival_s", "phase_s", "bin"]
     assert list(profiles.columns) == ["bin", "t_rel_s", "v_mean_mps", "v_std_mps", "n"]
     assert len(arrivals) == sim_run.summary["n_through_arrived"]

@@ -57,6 +57,7 @@ rule traffic_bins:
     output:
         arrivals=f"{RES}/bins/arrivals.parquet",
         profiles=f"{RES}/bins/profiles.parquet",
+        stops=f"{RES}/bins/stops_intersection1.csv",
     params:
         forecast=CFG["forecast"],
     log:

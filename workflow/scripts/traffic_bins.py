@@ -9,4 +9,5 @@ from iptm.traffic.stage import binning  # noqa: E402
 
 setup_logging(snakemake)  # noqa: F821
 binning(snakemake.params.forecast, snakemake.input.trajectories, snakemake.input.summary,  # noqa: F821
-        snakemake.input.signals, snakemake.output.arrivals, snakemake.output.profiles)  # noqa: F821
+        snakemake.input.signals, snakemake.output.arrivals, snakemake.output.profiles,  # noqa: F821
+        snakemake.output.stops)  # noqa: F821

@@ -180,8 +180,9 @@ def load_forecast(path_or_df: Any) -> pd.DataFrame:
 
 def stop_stats(trip_map: dict[str, pd.DataFrame], arrivals: pd.DataFrame, stop_line_m: float,
                approach_m: float = 200.0, v_stop_mps: float = 0.5) -> pd.DataFrame:
-    """Per bin: share of members that stop (v < v_stop) within ``approach_m`` before stop line 1,
-    and the mean standstill time there (for Remark 3)."""
+    """Per bin: ``n`` members, ``stop_share`` that stand (v < ``v_stop_mps``) within ``approach_m``
+    before stop line 1, ``stop_s_mean`` the mean standstill time there over all members and
+    ``stop_s_mean_of_stopped`` over those that stood (paper Remark 3)."""
     rows = []
     for b, g in arrivals.groupby("bin"):
         stops = []

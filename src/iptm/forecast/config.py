@@ -20,3 +20,5 @@ class ForecastConfig(Strict):
     include_eco: bool = Field(description="eco vehicles' trips enter the bin profiles")
     min_members: int = Field(ge=1, description="a forecast from fewer trips is an error")
     plot_min_n: int = Field(ge=1, description="profile figure: samples with fewer trips are not drawn")
+    stop_approach_m: float = Field(gt=0, description="stop statistics: distance before stop line 1")
+    stop_speed_mps: float = Field(gt=0, description="stop statistics: below this speed = standing")

@@ -4,7 +4,8 @@ files of docs/interfaces.md):
 1. :func:`build` -> ``RES/traffic/network/`` (plain XML, ``corridor.net.xml``, demand) and
    ``RES/traffic/signals.json``;
 2. :func:`simulate` -> ``RES/traffic/trajectories.parquet`` and ``RES/traffic/sim_summary.json``;
-3. :func:`binning` -> ``RES/bins/arrivals.parquet``, ``RES/bins/profiles.parquet``;
+3. :func:`binning` -> ``RES/bins/arrivals.parquet``, ``RES/bins/profiles.parquet``,
+   ``RES/bins/stops_intersection1.csv`` (paper Remark 3);
 4. :func:`egos` -> ``RES/ego/bin{b}/ego.json``, ``trip_normal.parquet``, ``forecast.parquet``.
 """
 from __future__ import annotations
@@ -18,9 +19,9 @@ import pandas as pd
 
 from iptm.config import validate_group
 from iptm.forecast.binning import (bin_profiles, complete_trajectories, forecast_for,
-                                   predict_arrivals, trips)
+                                   predict_arrivals, stop_stats, trips)
 from iptm.forecast.config import ForecastConfig
-from iptm.io import atomic_write_json, atomic_write_parquet
+from iptm.io import atomic_write_json, atomic_write_parquet, atomic_write_text
 from iptm.traffic.config import EgoConfig, TrafficConfig
 from iptm.traffic.demand import build_demand
 from iptm.traffic.ego import choose_ego, ego_trip
@@ -64,8 +65,8 @@ def _load(trajectories: Path | str, summary_json: Path | str) -> tuple[pd.DataFr
 
 
 def binning(forecast: Mapping | ForecastConfig, trajectories: Path | str, summary_json: Path | str,
-            signals_json: Path | str, arrivals_out: Path | str, profiles_out: Path | str
-            ) -> tuple[pd.DataFrame, pd.DataFrame]:
+            signals_json: Path | str, arrivals_out: Path | str, profiles_out: Path | str,
+            stops_out: Path | str | None = None) -> tuple[pd.DataFrame, pd.DataFrame]:
     fcfg = _as("forecast", forecast, ForecastConfig)
     traj, summary = _load(trajectories, summary_json)
     signals = json.loads(Path(signals_json).read_text())
@@ -74,6 +75,11 @@ def binning(forecast: Mapping | ForecastConfig, trajectories: Path | str, summar
     profiles = bin_profiles(tm, arrivals, fcfg, eco_ids=summary["eco_ids"])
     atomic_write_parquet(arrivals, arrivals_out)
     atomic_write_parquet(profiles, profiles_out)
+    if stops_out is not None:
+        st = stop_stats(tm, arrivals, float(signals["intersections"][0]["pos_m"]),
+                        fcfg.stop_approach_m, fcfg.stop_speed_mps)
+        atomic_write_text(st.to_csv(index=False, float_format="%.3f"), stops_out)
+        log.info("stops at intersection 1 per bin (Remark 3):\n%s", st.round(2).to_string(index=False))
     counts = arrivals["bin"].value_counts().sort_index().to_dict()
     log.info("binned %d complete trips; members per bin: %s", len(arrivals), counts)
     return arrivals, profiles
