@@ -15,9 +15,10 @@ import pandas as pd  # noqa: E402
 from iptm.io import atomic_savefig  # noqa: E402
 
 
-def _save(fig: Any, stem: Path | str) -> list[Path]:
+def _save(fig: Any, stem: Path | str, tight: bool = False) -> list[Path]:
     stem = Path(stem)
-    out = [atomic_savefig(fig, stem.with_suffix(s), dpi=150, bbox_inches="tight") for s in (".png", ".pdf")]
+    kw = {"bbox_inches": "tight"} if tight else {}      # the map's equal aspect leaves margins
+    out = [atomic_savefig(fig, stem.with_suffix(s), dpi=150, **kw) for s in (".png", ".pdf")]
     plt.close(fig)
     return out
 
@@ -106,7 +107,7 @@ def corridor_map_figure(net_file: Path | str, signals: dict[str, Any], stem: Pat
     ax.legend(loc="upper right", fontsize=8)
     ax.set_title("Plymouth Rd corridor model (SUMO network built from config)")
     fig.tight_layout()
-    return _save(fig, stem)
+    return _save(fig, stem, tight=True)
 
 
 def ego_trips_figure(trips: Sequence[tuple[int, pd.DataFrame, pd.DataFrame]], stem: Path | str
