@@ -10,8 +10,9 @@
 #         eastbound, first side origin = north leg, second = south leg], rows [right, through,
 #         left]. It is consistent with the two T junctions (Barton, Traverwood: the side leg is on
 #         the north, westbound never turns left, eastbound never turns right). The other reading
-#         that fits the T junctions (columns [EB, WB], rows [left, through, right]) sends about
-#         2000 veh/h westbound into Huron Pkwy, beyond two lanes' capacity (the corridor gridlocks).
+#         that fits the T junctions (columns [EB, WB], rows [left, through, right]) sends
+#         1700-2000 veh/h westbound into Huron Pkwy (PTE's entry volume, or one calibrated to 1531
+#         through vehicles), beyond two lanes at a 56 % green: our first runs with it congested.
 #  [ISSUE] spacing estimated from PTE's plots, +-15 %: Barton-Murfin 1035, Murfin-Traverwood 865,
 #         Traverwood-Nixon 410, Nixon-Huron 225, Huron-Green 990 m (sum 3525 m = the paper's 2.2 mi).
 #  [PAPER] SAE 2020-01-0590 section 3: 2 lanes each way, common 100 s cycle, coordinated offsets,
@@ -22,7 +23,7 @@ seed: ${seed}                 # master seed (conf/config.yaml); demand and SUMO 
 # is Green Rd, close to the trip start (paper Remark 2). The heading only orients the map.
 ego_heading: westbound
 lanes: 2                      # [PAPER] two lanes each way
-left_bay_m: 100.0             # left-turn bays on every signal approach (Plymouth Rd has them at its signals; length assumed)
+left_bay_m: 100.0             # left-turn bay on every signal approach (assumed, usual at arterial signals; length assumed)
 speed_limit_mps: 17.88        # 40 mph posted limit (assumed typical for Plymouth Rd; not from a primary source)
 side_speed_limit_mps: 13.41   # 30 mph, assumed for the side streets
 corridor_length_m: 4125.0     # entry 300 m before Green + 3525 m [ISSUE] + 300 m after Barton
