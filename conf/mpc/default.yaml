@@ -39,8 +39,8 @@ solver_options:
     print_level: 0
     sb: "yes"
     max_iter: 100
-    tol: 1.0e-6
-    acceptable_tol: 1.0e-4
+    tol: 1.0e-4            # objective in g: 1e-4 moves trip fuel by < 0.1 % vs 1e-6 (benchmark)
+    acceptable_tol: 1.0e-3
     acceptable_iter: 5
     mu_strategy: adaptive
     warm_start_init_point: "yes"
@@ -50,5 +50,5 @@ solver_options:
   fatrop:
     print_level: 0
     max_iter: 100
-    tol: 1.0e-6
-    mu_init: 1.0e-3
+    tol: 1.0e-4            # 1e-4 vs 1e-6: 11 vs 16 iterations, trip fuel within 0.1 % (UDDS 200 s)
+    mu_init: 1.0e-2

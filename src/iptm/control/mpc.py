@@ -162,6 +162,8 @@ def _status(solver: ca.Function, kind: str) -> tuple[str, bool, int]:
     st = solver.stats()
     status = str(st.get("return_status", "unknown"))
     success = bool(st.get("success", False)) or status in OK_STATUS
+    if kind == "fatrop":  # fatrop reports an integer code (0 = converged)
+        status = "Solve_Succeeded" if success else f"fatrop_return_{status}_{st.get('unified_return_status', '')}"
     iters = int(st.get("iter_count", -1)) if st.get("iter_count") is not None else -1
     return status, success, iters
 
@@ -398,7 +400,7 @@ class MPCController:
             success = success and bool(np.all(np.isfinite(w)))
         except RuntimeError as err:  # evaluation errors inside the solver
             solve_ms = (time.perf_counter() - t0) * 1e3
-            status, success, iters, res, w = f"exception: {err}"[:80], False, -1, None, None
+            status, success, iters, res, w = f"exception: {err}"[-160:], False, -1, None, None
         return nlp, sp, pv, res, w, status, success, iters, solve_ms
 
     def command(self, k: int, state: PlantState) -> Command:
