@@ -57,12 +57,16 @@ def _format(group: str, err: ValidationError) -> str:
     lines = []
     for e in err.errors():
         key = ".".join([group, *(str(p) for p in e["loc"])])
+        msg = e["msg"]
         if e["type"] == "extra_forbidden":
             lines.append(f"{key} = {e['input']!r}: unknown key (not in the {group} schema)")
         elif e["type"] == "missing":
             lines.append(f"{key}: required key is missing")
+        elif e["type"] == "value_error" or isinstance(e.get("input"), dict):
+            # a cross-field check (model validator): its message names the values itself
+            lines.append(f"{key}: {msg.removeprefix('Value error, ')}")
         else:
-            lines.append(f"{key} = {e.get('input')!r}: {e['msg'].lower()}")
+            lines.append(f"{key} = {e.get('input')!r}: {msg[0].lower() + msg[1:]}")
     return "invalid config: " + "; ".join(lines)
 
 
