@@ -9,6 +9,8 @@ queue:
   v_min_approach_mps: 3.0    # floor on the speed used to project a moving CV's stop-line arrival
   bsm_range_m: 300.0         # DSRC V2X range, ~300 m (US DOT CV pilot deployment guidance)
   delay_tol_s: 1.0           # a CV predicted later than its free arrival by more than this is queued
+  accel_mps2: 1.5            # a moving CV's arrival is projected accelerating at this to the speed limit
+                             # (HCM/ITE typical passenger-car acceleration from a queue, 1.5 m/s^2)
 window:
   close_at: yellow_onset     # eco vehicles plan to cross in green (SUMO drivers stop at yellow if they can)
   start_margin_s: 1.0        # safety margin after green onset / queue clearance

@@ -10,7 +10,8 @@ from iptm.eco.queue import (QueueParams, SignalTiming, Snapshot, green_windows,
 
 # h = 2 s, l_s = 2 s, L_jam = 7.5 m, w2 = 5 m/s
 PRM = QueueParams(sat_headway_s=2.0, startup_lost_s=2.0, jam_spacing_m=7.5, discharge_wave_mps=5.0,
-                  stop_speed_mps=1.39, v_min_approach_mps=3.0, bsm_range_m=300.0, delay_tol_s=1.0)
+                  stop_speed_mps=1.39, v_min_approach_mps=3.0, bsm_range_m=300.0, delay_tol_s=1.0,
+                  accel_mps2=1.5)
 # red [0, 40), green [40, 95), yellow [95, 100); stop line at 400 m
 SIG = SignalTiming("A", 400.0, 100.0, 0.0, 40.0, 55.0, 5.0)
 
@@ -63,6 +64,21 @@ def test_arrivals_during_red_join_the_queue_and_free_arrivals_do_not():
     np.testing.assert_allclose(cr.arrival_s, [10, 30, 70])
     np.testing.assert_allclose(cr.crossing_s, [44, 46, 70])
     assert list(cr.queued) == [True, True, False] and list(cr.rank) == [1, 2, 0]
+
+
+def test_free_arrival_accelerates_to_the_free_speed():
+    from iptm.eco.queue import free_arrival_s
+    # 100 m at 2 m/s, free speed 14, 1.5 m/s^2: accelerates 64 m in 8 s, then 36 m at 14 m/s
+    a = free_arrival_s(10.0, np.array([100.0, 30.0, 50.0, 20.0]), np.array([2.0, 2.0, 14.0, 0.5]),
+                       PRM, 14.0)
+    assert a[0] == pytest.approx(10.0 + 8.0 + 36.0 / 14.0)
+    # 30 m < 64 m: still accelerating at the line: 30 = 2 t + 0.75 t^2
+    assert a[1] == pytest.approx(10.0 + (-2.0 + np.sqrt(4.0 + 90.0)) / 1.5)
+    assert a[2] == pytest.approx(10.0 + 50.0 / 14.0)
+    assert a[3] == 10.0                       # standing: at the queue now
+    # without a free speed: constant speed, floored at v_min_approach
+    b = free_arrival_s(0.0, np.array([30.0]), np.array([2.0]), PRM, None)
+    assert b[0] == pytest.approx(10.0)
 
 
 def test_vehicle_reaching_discharging_queue_is_served_at_saturation_headway():

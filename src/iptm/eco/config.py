@@ -19,6 +19,7 @@ class QueueModel(Strict):
     v_min_approach_mps: float = Field(gt=0, le=30)
     bsm_range_m: float = Field(gt=0, le=2000)
     delay_tol_s: float = Field(ge=0, le=10)
+    accel_mps2: float = Field(gt=0, le=5)
 
 
 class GreenWindow(Strict):

@@ -7,8 +7,10 @@ vehicles on the approach. Nothing here reads a simulator's internal queue counte
 Model (a documented simplification of Wu and Liu's shockwave profile model, SPM):
 
 * Each connected vehicle ``j`` ahead of the eco vehicle in its lane, ordered from the stop line
-  upstream, has a free arrival time at the stop line ``a_j = t_now + d_j / max(v_j, v_min)``; a
-  vehicle slower than ``stop_speed_mps`` is standing in the queue (``a_j = t_now``).
+  upstream, has a free arrival time at the stop line ``a_j``: the time to cover its distance
+  ``d_j`` accelerating at ``accel_mps2`` from its speed up to the free-flow speed (so a vehicle
+  pulling away from a queue is not projected at its momentary low speed); a vehicle slower than
+  ``stop_speed_mps`` is standing in the queue (``a_j = t_now``).
 * Vehicles are served first-in first-out at the saturation headway ``h``: the predicted stop-line
   crossing is ``c_j = max(a_j, c_{j-1} + h)``; if that instant is not in a green interval (the
   discharge continues until red onset), or the vehicle reached the stop line during red, it
@@ -139,6 +141,7 @@ class QueueParams:
     v_min_approach_mps: float
     bsm_range_m: float
     delay_tol_s: float
+    accel_mps2: float
 
     @classmethod
     def from_config(cls, q) -> "QueueParams":
@@ -172,14 +175,37 @@ def _next_green(sig: SignalTiming, t: float) -> tuple[float, float]:
     raise ConfigError(f"signal {sig.name!r} has no green (green_s={sig.green_s})")
 
 
+def free_arrival_s(t_now_s: float, dist_m: np.ndarray, v_mps: np.ndarray, prm: QueueParams,
+                   v_free_mps: float | None) -> np.ndarray:
+    """Free stop-line arrival of each vehicle: standing ones are at the queue now; moving ones
+    accelerate at ``accel_mps2`` up to ``v_free_mps`` (closed form), or, without a free-flow
+    speed, keep their speed (floored at ``v_min_approach_mps``)."""
+    d = np.asarray(dist_m, dtype=float)
+    v = np.asarray(v_mps, dtype=float)
+    standing = v < prm.stop_speed_mps
+    if v_free_mps is None:
+        tt = d / np.maximum(v, prm.v_min_approach_mps)
+    else:
+        a, vf = prm.accel_mps2, float(v_free_mps)
+        v = np.maximum(v, 1e-3)
+        vv = np.minimum(v, vf)
+        d_acc = (vf**2 - vv**2) / (2 * a)
+        t_short = (-vv + np.sqrt(vv**2 + 2 * a * d)) / a
+        t_long = (vf - vv) / a + (d - d_acc) / vf
+        tt = np.where(v >= vf, d / v, np.where(d <= d_acc, t_short, t_long))
+    return np.where(standing, t_now_s, t_now_s + tt)
+
+
 def predict_crossings(sig: SignalTiming, t_now_s: float, dist_m: Sequence[float],
                       v_mps: Sequence[float], prm: QueueParams,
-                      arrival_s: Sequence[float] | None = None) -> Crossings:
+                      arrival_s: Sequence[float] | None = None,
+                      v_free_mps: float | None = None) -> Crossings:
     """Predicted crossing of each vehicle ahead, ordered by distance to the stop line (ascending).
 
     ``dist_m``: distance of each vehicle's front to the stop line (>= 0); ``v_mps``: its speed.
     ``arrival_s`` (optional) replaces the free arrival computed from distance and speed (used to
-    propagate predictions to downstream intersections)."""
+    propagate predictions to downstream intersections); ``v_free_mps`` enables the accelerating
+    projection of :func:`free_arrival_s`."""
     d = np.asarray(dist_m, dtype=float)
     v = np.asarray(v_mps, dtype=float)
     if d.shape != v.shape:
@@ -189,7 +215,7 @@ def predict_crossings(sig: SignalTiming, t_now_s: float, dist_m: Sequence[float]
     n = d.size
     standing = v < prm.stop_speed_mps
     if arrival_s is None:
-        a = np.where(standing, t_now_s, t_now_s + d / np.maximum(v, prm.v_min_approach_mps))
+        a = free_arrival_s(t_now_s, d, v, prm, v_free_mps)
     else:
         a = np.asarray(arrival_s, dtype=float)
     h, ls = prm.sat_headway_s, prm.startup_lost_s
@@ -317,9 +343,7 @@ def intersection_windows(signals: Sequence[SignalTiming], snap: Snapshot, ego_po
         seg = (pos > prev_pos) & (pos <= s.pos_m) & heard
         d_seg = s.pos_m - pos[seg]
         v_seg = v[seg]
-        standing = v_seg < prm.stop_speed_mps
-        a_seg = np.where(standing, snap.t_s,
-                         snap.t_s + d_seg / np.maximum(v_seg, prm.v_min_approach_mps))
+        a_seg = free_arrival_s(snap.t_s, d_seg, v_seg, prm, v_free_mps)
         # carried vehicles are upstream of the segment's vehicles (they were behind them)
         d_all = np.concatenate([d_seg, s.pos_m - carried_pos])
         v_all = np.concatenate([v_seg, np.full(carried_pos.size, v_free_mps)])

@@ -219,7 +219,7 @@ class EcoDrivingHook(StepHook):
                 if d.size == 0:
                     self._queue_rows.append((t_s, lane_id, sig.name, 0.0, 0.0, h))
                     continue
-                cr = predict_crossings(sig, t_s, d, v, self.qprm)
+                cr = predict_crossings(sig, t_s, d, v, self.qprm, v_free_mps=self.v_free)
                 now = queue_length_m(cr, sig, t_s, t_s, d, v, self.qprm)
                 fut = queue_length_m(cr, sig, t_s, t_s + h, d, v, self.qprm)
                 self._queue_rows.append((t_s, lane_id, sig.name, now, fut, h))
