@@ -30,6 +30,7 @@ backoff:                 # ours: constraint tightening inside the MPC (plant mar
   soc_end_rel: 0.003     # aim inside the +-1 % terminal window
 fallback:
   policy: shifted_plan   # shifted_plan | rule (see MPCConfig.Fallback)
+  retry_cold: true       # a failed warm-started solve is retried once from the cold rule rollout
   max_plan_age: 10
 warm_start: true         # x0, lam_x0, lam_g0 from the previous solution shifted by 1 s
 infeasible_slack_tol: 1.0e-3   # max slack (SOC units or C) above which a solve counts as infeasible

@@ -33,7 +33,9 @@ solution shifted in time by 1 s (primal x0 and the multipliers lam_x0, lam_g0, m
 stage through absolute time).
 
 Fallback: a solve whose status is not success, whose output is not finite, or that raises, is a
-failure; the controller then applies the previous plan's battery power for this second (if that
+failure; a failed warm-started solve is retried once from the cold rule-based rollout
+(``fallback.retry_cold``; its time is added to the step's solve time). If that fails too, the
+controller applies the previous plan's battery power for this second (if that
 plan is at most ``fallback.max_plan_age`` s old and the policy is ``shifted_plan``), otherwise the
 charge-sustaining rule-based controller's command. Failures are logged and counted. A solve that
 succeeds with positive slacks (the hard problem is infeasible, e.g. an unreachable T_cat floor) is
@@ -156,6 +158,7 @@ class MPCStats:
     fallbacks: int = 0
     fallback_kinds: dict[str, int] = field(default_factory=dict)
     infeasible: int = 0
+    retries: int = 0
 
 
 def _status(solver: ca.Function, kind: str) -> tuple[str, bool, int]:
@@ -405,11 +408,17 @@ class MPCController:
 
     def command(self, k: int, state: PlantState) -> Command:
         nlp, sp, pv, res, w, status, success, iters, solve_ms = self.solve(k, state)
+        retried = False
+        if not success and self.cfg.fallback.retry_cold and self._prev is not None and self.cfg.warm_start:
+            # a failed warm-started solve gets one retry from the cold rule-based rollout
+            nlp, sp, pv, res, w, status, success, it2, ms2 = self.solve(k, state, warm=False)
+            iters, solve_ms, retried = iters + max(it2, 0), solve_ms + ms2, True
+            self.stats.retries += 1
         self.stats.solve_ms.append(solve_ms)
         self.stats.statuses.append(status)
         self.stats.iterations.append(iters)
         info = {"solve_ms": solve_ms, "solver_status": status, "mpc_iter": iters,
-                "mpc_n_long": pv.n_long, "mpc_t_end_pred_s": pv.t_end_pred_s}
+                "mpc_n_long": pv.n_long, "mpc_t_end_pred_s": pv.t_end_pred_s, "mpc_retry": retried}
         if success:
             sol = self._store(nlp, res, w, sp, state.t_s)
             slack = float(np.max(sol.u[:, 1:] * np.array([1.0, 1.0, 1.0, 1.0]))) if len(sol.u) else 0.0

@@ -39,6 +39,7 @@ class Fallback(Strict):
     second while one exists (at most ``max_plan_age`` s old), else the charge-sustaining rule-based
     controller; ``rule`` always uses the rule-based controller."""
     policy: Literal["shifted_plan", "rule"]
+    retry_cold: bool                    # retry a failed warm-started solve once from the cold guess
     max_plan_age: int = Field(ge=0, le=60)
 
 
