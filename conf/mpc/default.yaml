@@ -26,13 +26,15 @@ penalties:               # exact (L1) penalties, g of fuel per unit violation; o
   p_bat_reg_g_per_kw2: 1.0e-5 # keeps flat directions (engine off: P_bat has no effect) regular
 backoff:                 # ours: constraint tightening inside the MPC (plant margins are SPEC 11)
   soc: 0.002
-  t_c: 0.5
+  t_cl_c: 0.5
+  t_cat_c: 2.0           # T_cat moves ~3 K/s with the engine on: larger back-off than T_cl
   soc_end_rel: 0.003     # aim inside the +-1 % terminal window
 fallback:
   policy: shifted_plan   # shifted_plan | rule (see MPCConfig.Fallback)
   retry_cold: true       # a failed warm-started solve is retried once from the cold rule rollout
   max_plan_age: 10
 warm_start: true         # x0, lam_x0, lam_g0 from the previous solution shifted by 1 s
+cold_iter_factor: 3.0    # cold solves (trip start, retries after a failed warm solve) get 3x max_iter
 infeasible_slack_tol: 1.0e-3   # max slack (SOC units or C) above which a solve counts as infeasible
 solver_options:
   common: {}

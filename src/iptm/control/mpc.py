@@ -122,6 +122,7 @@ class _NLP:
     """One prebuilt solver for ``n`` stages (``n_short`` of 1 s + ``n - n_short`` long)."""
     n: int
     solver: ca.Function
+    solver_cold: ca.Function
     xi: np.ndarray        # (n+1, NX) indices of the states in w
     ui: np.ndarray        # (n, NU) indices of the controls in w
     gi_dyn: np.ndarray    # (n, NX)
@@ -265,6 +266,9 @@ class MPCController:
             opts.update({"jit": True, "compiler": "shell",
                          "jit_options": {"flags": ["-O1"], "verbose": False}})
         solver = ca.nlpsol(f"mpc{n}", cfg.solver, nlp, opts)
+        # the cold solves (trip start, retries) get a larger iteration budget: same NLP, own solver
+        cold_opts = {**opts, cfg.solver: {**sub, "max_iter": int(sub.get("max_iter", 100) * cfg.cold_iter_factor)}}
+        solver_cold = ca.nlpsol(f"mpc{n}_cold", cfg.solver, nlp, cold_opts)
         b = self.p.battery
         lbx = np.zeros(nw); ubx = np.full(nw, np.inf)
         for k in range(n + 1):
@@ -278,7 +282,7 @@ class MPCController:
             lbg[gp_] = [0.0, -np.inf, 0, 0, 0, 0, 0]
             ubg[gp_] = [self.p.engine.p_max_w * 1e-3, b.p_dis_max_w * 1e-3, np.inf, np.inf, np.inf, np.inf, np.inf]
         lbg[gi_end] = 0.0; ubg[gi_end] = np.inf
-        return _NLP(n, solver, xi, ui, gi_dyn, gi_path, gi_init, gi_end, nw, ng, lbx, ubx, lbg, ubg)
+        return _NLP(n, solver, solver_cold, xi, ui, gi_dyn, gi_path, gi_init, gi_end, nw, ng, lbx, ubx, lbg, ubg)
 
     # --- per-step inputs ----------------------------------------------------------------------
 
@@ -287,8 +291,8 @@ class MPCController:
         if t_cat_c >= c.t_cat_min_c - 1e-9:
             self._cat_latched = True
         tol = c.soc_end_rel_tol - bo.soc_end_rel
-        return np.array([c.soc_min + bo.soc, c.soc_max - bo.soc, c.t_cl_min_c + bo.t_c,
-                         c.t_cl_max_c - bo.t_c, c.t_cat_min_c + bo.t_c if self._cat_latched else CAT_OFF,
+        return np.array([c.soc_min + bo.soc, c.soc_max - bo.soc, c.t_cl_min_c + bo.t_cl_c,
+                         c.t_cl_max_c - bo.t_cl_c, c.t_cat_min_c + bo.t_cat_c if self._cat_latched else CAT_OFF,
                          self.soc_target * (1 - tol), self.soc_target * (1 + tol)])
 
     def _stages(self, pv: Preview) -> tuple[_NLP, np.ndarray]:
@@ -395,10 +399,11 @@ class MPCController:
         pvec = np.concatenate([x0, levels, sp.ravel()])
         t0 = time.perf_counter()
         try:
-            res = nlp.solver(x0=w0, p=pvec, lbx=nlp.lbx, ubx=nlp.ubx, lbg=nlp.lbg, ubg=nlp.ubg,
+            solver = nlp.solver if (use_warm and prev is not None) else nlp.solver_cold
+            res = solver(x0=w0, p=pvec, lbx=nlp.lbx, ubx=nlp.ubx, lbg=nlp.lbg, ubg=nlp.ubg,
                              lam_x0=lx0, lam_g0=lg0)
             solve_ms = (time.perf_counter() - t0) * 1e3
-            status, success, iters = _status(nlp.solver, self.cfg.solver)
+            status, success, iters = _status(solver, self.cfg.solver)
             w = np.asarray(res["x"]).ravel()
             success = success and bool(np.all(np.isfinite(w)))
         except RuntimeError as err:  # evaluation errors inside the solver

@@ -29,7 +29,8 @@ class Penalties(Strict):
 class Backoff(Strict):
     """Tightening of the constraints inside the MPC against the plant/model mismatch."""
     soc: float = Field(ge=0, le=0.05)
-    t_c: float = Field(ge=0, le=5)
+    t_cl_c: float = Field(ge=0, le=5)
+    t_cat_c: float = Field(ge=0, le=20)
     soc_end_rel: float = Field(ge=0, le=0.01)  # terminal window shrunk by this share of SOC_init
 
 
@@ -57,6 +58,7 @@ class MPCConfig(Strict):
     backoff: Backoff
     fallback: Fallback
     warm_start: bool
+    cold_iter_factor: float = Field(ge=1, le=20)  # iteration budget of cold solves / warm solves
     infeasible_slack_tol: float = Field(gt=0)  # a solve whose slacks exceed this (scaled) is "infeasible"
     solver_options: dict[str, Any]          # passed to nlpsol (ipopt.* / fatrop.* keys)
 
