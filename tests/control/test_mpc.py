@@ -144,3 +144,21 @@ def test_run_id_roundtrip_and_errors():
         RunSpec("bin7", "eco", "rule", "exact", 5)
     with pytest.raises(ValueError, match="drive=.sporty."):
         parse_run_id("bin7-sporty-rule")
+
+
+def test_eco_estimated_run_with_plans_is_charge_sustaining():
+    """Eco drive (short range from eco plans) with the estimated long range: the run completes,
+    ends inside the +-1 % SOC window and respects the state limits within the margins."""
+    import pandas as pd
+    tr = _trace(150)
+    v = tr["v_mps"].to_numpy()
+    rows = [{"t_s": float(t), "k": k, "v_mps": 0.97 * v[min(t + k, len(v) - 1)]}
+            for t in range(len(v)) for k in range(21)]
+    cfg = load_config()
+    r = execute_run(RunSpec("udds", "eco", "mpc", "estimated", 5), cfg, tr,
+                    forecast=smoothed_forecast(tr, 30), eco_plans=pd.DataFrame(rows))
+    s, c = r.summary, cfg["constraints"]
+    assert abs(s["soc_end"] - s["soc_init"]) <= 0.01 * s["soc_init"] + 1e-9
+    assert s["soc_min"] >= c["soc_min"] - c["margin_soc"] and s["t_cl_min_c"] >= c["t_cl_min_c"] - c["margin_t_c"]
+    assert s["t_cat_min_c"] >= c["t_cat_min_c"] - c["margin_t_c"]
+    assert r.run_id == "udds-eco-mpc-estimated-hr5"

@@ -71,6 +71,7 @@ NG_PATH = 7                              # eng, p_bat drawn, soc lo/hi, cl lo/hi
 X_LB = np.array([0.005, -60.0, -60.0]) / X_SCALE   # physical validity only (not the constraints)
 X_UB = np.array([0.995, 160.0, 2000.0]) / X_SCALE
 CAT_OFF = -1.0e4                          # catalyst floor value when the floor is not active
+PROGRESS_EVERY = 100                      # steps between progress log lines
 OK_STATUS = {"Solve_Succeeded", "Solved_To_Acceptable_Level", "Feasible_Point_Found"}
 
 
@@ -422,6 +423,7 @@ class MPCController:
         self.stats.solve_ms.append(solve_ms)
         self.stats.statuses.append(status)
         self.stats.iterations.append(iters)
+        self._progress(k)
         info = {"solve_ms": solve_ms, "solver_status": status, "mpc_iter": iters,
                 "mpc_n_long": pv.n_long, "mpc_t_end_pred_s": pv.t_end_pred_s, "mpc_retry": retried}
         if success:
@@ -446,6 +448,18 @@ class MPCController:
         sol.t_nodes = sol.t_nodes + 1e-6 * np.arange(len(sol.t_nodes))
         self._prev = sol
         return sol
+
+    def _progress(self, k: int) -> None:
+        """A log line every ``PROGRESS_EVERY`` steps: position in the trip, rate, ETA."""
+        if k == 0:
+            self._t_loop0 = time.perf_counter()
+        n = len(self.preview.v) - 1
+        if (k + 1) % PROGRESS_EVERY == 0 or k + 1 == n:
+            el = time.perf_counter() - self._t_loop0
+            rate = (k + 1) / el if el > 0 else float("inf")
+            log.info("MPC step %d/%d (%.1f steps/s, ETA %.0f s): solve median %.1f ms, fallbacks %d",
+                     k + 1, n, rate, (n - k - 1) / rate, float(np.median(self.stats.solve_ms)),
+                     self.stats.fallbacks)
 
     def _engine_command(self, p_bat_w: float, state: PlantState, info: dict) -> Command:
         """The plan's first battery power as the engine request it implies, with the on/off
