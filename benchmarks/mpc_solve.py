@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import logging
+import os
 
 from iptm.config import load_config
 from iptm.forecast.preview import smoothed_forecast
@@ -27,6 +28,7 @@ def main() -> None:
     ap.add_argument("--preview", default="exact", choices=["exact", "estimated"])
     ap.add_argument("--override", nargs="*", default=[], help="Hydra overrides")
     a = ap.parse_args()
+    print(f"load average at start: {os.getloadavg()} on {os.cpu_count()} CPUs (solve_ms is wall time)")
     logging.basicConfig(level=logging.WARNING)
     trace = load_cycle(a.cycle)
     if a.seconds:
@@ -43,7 +45,9 @@ def main() -> None:
             r = execute_run(RunSpec(a.cycle, "normal", "mpc", a.preview, h), cfg, trace, forecast=fc)
             s = r.summary
             print(f"{solver:6s} H_r={h:2d} {a.preview}: solve ms median {s['solve_ms_median']:.1f} "
-                  f"p95 {s['solve_ms_p95']:.1f} max {s['solve_ms_max']:.1f}; iterations median "
+                  f"p95 {s['solve_ms_p95']:.1f} max {s['solve_ms_max']:.1f} (CPU: median "
+                  f"{s['solve_cpu_ms_median']:.1f} p95 {s['solve_cpu_ms_p95']:.1f} max "
+                  f"{s['solve_cpu_ms_max']:.1f}); iterations median "
                   f"{s['solver_iterations_median']:.0f} max {s['solver_iterations_max']:.0f}; fallbacks "
                   f"{s['fallbacks']} infeasible {s['infeasible_solves']}; build {s['nlp_build_s']:.1f} s; "
                   f"wall {s['wall_s']:.1f} s; fuel {s['fuel_g']:.1f} g corrected {s['fuel_corr_g']:.1f} g "

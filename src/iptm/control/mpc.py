@@ -154,7 +154,8 @@ class _Solution:
 
 @dataclass
 class MPCStats:
-    solve_ms: list[float] = field(default_factory=list)
+    solve_ms: list[float] = field(default_factory=list)       # wall time of each step's solve(s)
+    solve_cpu_ms: list[float] = field(default_factory=list)   # process CPU time of the same
     statuses: list[str] = field(default_factory=list)
     iterations: list[int] = field(default_factory=list)
     fallbacks: int = 0
@@ -398,7 +399,7 @@ class MPCController:
         finally:
             self._prev = prev
         pvec = np.concatenate([x0, levels, sp.ravel()])
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         try:
             solver = nlp.solver if (use_warm and prev is not None) else nlp.solver_cold
             res = solver(x0=w0, p=pvec, lbx=nlp.lbx, ubx=nlp.ubx, lbg=nlp.lbg, ubg=nlp.ubg,
@@ -410,21 +411,25 @@ class MPCController:
         except RuntimeError as err:  # evaluation errors inside the solver
             solve_ms = (time.perf_counter() - t0) * 1e3
             status, success, iters, res, w = f"exception: {err}"[-160:], False, -1, None, None
+        self.last_cpu_ms = (time.process_time() - c0) * 1e3
         return nlp, sp, pv, res, w, status, success, iters, solve_ms
 
     def command(self, k: int, state: PlantState) -> Command:
         nlp, sp, pv, res, w, status, success, iters, solve_ms = self.solve(k, state)
+        cpu_ms = self.last_cpu_ms
         retried = False
         if not success and self.cfg.fallback.retry_cold and self._prev is not None and self.cfg.warm_start:
             # a failed warm-started solve gets one retry from the cold rule-based rollout
             nlp, sp, pv, res, w, status, success, it2, ms2 = self.solve(k, state, warm=False)
             iters, solve_ms, retried = iters + max(it2, 0), solve_ms + ms2, True
+            cpu_ms += self.last_cpu_ms
             self.stats.retries += 1
         self.stats.solve_ms.append(solve_ms)
+        self.stats.solve_cpu_ms.append(cpu_ms)
         self.stats.statuses.append(status)
         self.stats.iterations.append(iters)
         self._progress(k)
-        info = {"solve_ms": solve_ms, "solver_status": status, "mpc_iter": iters,
+        info = {"solve_ms": solve_ms, "solve_cpu_ms": cpu_ms, "solver_status": status, "mpc_iter": iters,
                 "mpc_n_long": pv.n_long, "mpc_t_end_pred_s": pv.t_end_pred_s, "mpc_retry": retried}
         if success:
             sol = self._store(nlp, res, w, sp, state.t_s)

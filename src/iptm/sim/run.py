@@ -152,6 +152,8 @@ def execute_run(spec: RunSpec, cfg: Mapping[str, Any], trace: pd.DataFrame,
     if mpc_stats is not None:
         it = np.asarray(mpc_stats.iterations, float)
         summary.update(_solve_stats(mpc_stats.solve_ms))
+        summary.update({k.replace("solve_ms", "solve_cpu_ms"): v
+                        for k, v in _solve_stats(mpc_stats.solve_cpu_ms).items()})
         summary.update({"fallbacks": int(mpc_stats.fallbacks),
                         "fallback_kinds": dict(sorted(mpc_stats.fallback_kinds.items())),
                         "infeasible_solves": int(mpc_stats.infeasible),
@@ -162,6 +164,7 @@ def execute_run(spec: RunSpec, cfg: Mapping[str, Any], trace: pd.DataFrame,
                         "nlp_build_s": float(ctl.build_s)})
     else:
         summary.update(_solve_stats([]))
+        summary.update({k.replace("solve_ms", "solve_cpu_ms"): v for k, v in _solve_stats([]).items()})
         summary.update({"fallbacks": 0, "infeasible_solves": 0})
     log.info("run %s: fuel %.1f g (corrected %.1f g), SOC %.3f -> %.3f, fallbacks %d, %.1f s",
              spec.run_id, summary["fuel_g"], summary["fuel_corr_g"], summary["soc_init"],
