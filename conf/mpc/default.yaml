@@ -35,7 +35,7 @@ fallback:
   max_plan_age: 10
 warm_start: true         # x0, lam_x0, lam_g0 from the previous solution shifted by 1 s
 cold_iter_factor: 3.0    # cold solves (trip start, retries after a failed warm solve) get 3x max_iter
-infeasible_slack_tol: 1.0e-3   # max slack (SOC units or C) above which a solve counts as infeasible
+infeasible_slack_tol: 1.0e-3   # a plan violating a (backed-off) level by more (SOC units or C) counts as infeasible
 solver_options:
   common: {}
   ipopt:

@@ -399,6 +399,7 @@ class MPCController:
         finally:
             self._prev = prev
         pvec = np.concatenate([x0, levels, sp.ravel()])
+        self._last_levels = levels
         t0, c0 = time.perf_counter(), time.process_time()
         try:
             solver = nlp.solver if (use_warm and prev is not None) else nlp.solver_cold
@@ -433,13 +434,24 @@ class MPCController:
                 "mpc_n_long": pv.n_long, "mpc_t_end_pred_s": pv.t_end_pred_s, "mpc_retry": retried}
         if success:
             sol = self._store(nlp, res, w, sp, state.t_s)
-            slack = float(np.max(sol.u[:, 1:] * np.array([1.0, 1.0, 1.0, 1.0]))) if len(sol.u) else 0.0
+            slack = self._plan_violation(sol, self._last_levels)
             if slack > self.cfg.infeasible_slack_tol:
                 self.stats.infeasible += 1
             info.update(mpc_fallback="none", mpc_slack_max=slack, mpc_obj_g=float(res["f"]),
                         mpc_soc_end_pred=float(sol.x[-1, 0] * X_SCALE[0]))
             return self._engine_command(float(sol.u[0, 0] * 1e3), state, info)
         return self._fallback(k, state, info)
+
+    @staticmethod
+    def _plan_violation(sol: _Solution, lv: np.ndarray) -> float:
+        """Largest violation of the (backed-off) constraint levels along the optimal plan (SOC
+        units for SOC, C for temperatures), from its states, not from the slack variables (an
+        interior-point solution keeps unneeded slacks at ~mu / weight > 0)."""
+        x = sol.x[1:] * X_SCALE
+        soc, t_cl, t_cat = x[:, 0], x[:, 1], x[:, 2]
+        v = [lv[0] - soc, soc - lv[1], lv[2] - t_cl, t_cl - lv[3], lv[4] - t_cat,
+             [lv[5] - soc[-1], soc[-1] - lv[6]]]
+        return float(max(0.0, max(np.max(a) for a in v)))
 
     def _store(self, nlp: _NLP, res, w: np.ndarray, sp: np.ndarray, t_now: float) -> _Solution:
         lam_x = np.asarray(res["lam_x"]).ravel()

@@ -59,7 +59,7 @@ class MPCConfig(Strict):
     fallback: Fallback
     warm_start: bool
     cold_iter_factor: float = Field(ge=1, le=20)  # iteration budget of cold solves / warm solves
-    infeasible_slack_tol: float = Field(gt=0)  # a solve whose slacks exceed this (scaled) is "infeasible"
+    infeasible_slack_tol: float = Field(gt=0)  # plan violation (SOC units or C) above which a solve is "infeasible"
     solver_options: dict[str, Any]          # passed to nlpsol (ipopt.* / fatrop.* keys)
 
     @model_validator(mode="after")
