@@ -11,9 +11,10 @@ jit: false               # compile the NLP to C with the system compiler (faster
 min_long_stages: 8
 bucket_factor: 2.0
 smoothing:               # ours: widths of the smooth model variants inside the NLP
-  engine_on_center_w: 2500.0  # engine on iff its power share >= this (the MPC sends engine requests);
-                              # at 0 W the indicator is 0.7 %, at 5 kW 99.3 %
-  engine_on_w: 500.0     # logistic engine on-indicator width
+  engine_on_center_w: 5000.0  # engine on iff its power share >= this (the MPC sends engine requests);
+                              # indicator 3.4 % at 0 W, 96.6 % at 10 kW (the OOL's first point)
+  engine_on_w: 1500.0    # logistic width. Wider = smoother landscape: on UDDS 300 s the fatrop/ipopt
+                         # local optima differ by 0.75 % (vs 4.4 % at 2500/500 W); benchmarks/mpc_solve.py
   power_w: 300.0         # OOL table kinks (speed, torque, fuel vs P_eng)
   temp_c: 0.5            # alpha(T_cl) clip, heater on above 40 C, thermostat at 88 C
 penalties:               # exact (L1) penalties, g of fuel per unit violation; ours, chosen well above

@@ -91,15 +91,9 @@ def test_solver_failures_fall_back_and_are_counted():
     assert len(st) == 30
 
 
-@pytest.mark.xfail(strict=True, reason="non-convex NLP (engine on/off indicator): warm and cold "
-                   "starts reach different local optima at some steps; issue 5 report")
-def test_warm_start_changes_time_not_solution(vehicle, setup):
-    """The same NLP (step k of a closed loop) solved from the shifted previous solution and from
-    the cold rule-based rollout reaches the same optimum, in fewer iterations when warm.
-
-    Known limit (strict xfail, see the report of issue 5): the engine on/off indicator makes the
-    NLP non-convex; at some steps of UDDS the warm and the cold start land in local optima whose
-    objectives differ by several percent (either can be the cheaper one)."""
+def _warm_cold(vehicle, steps):
+    """Solve the NLP of each step k of a 120 s UDDS closed loop from the shifted previous
+    solution (warm) and from the cold rule-based rollout: [(obj_w, obj_c, it_w, it_c, w_w, w_c)]."""
     from iptm.config import validate_group
     from iptm.control.mpc import MPCController
     from iptm.forecast.preview import PreviewBuilder
@@ -109,7 +103,8 @@ def test_warm_start_changes_time_not_solution(vehicle, setup):
     tr = _trace(120)
     g = {k: validate_group(k, cfg[k]) for k in ("conditions", "constraints", "plant", "baseline", "mpc")}
     pb = PreviewBuilder(vehicle, tr, g["mpc"].h_r, g["mpc"].dt2_s, 680.0, "exact")
-    ctl = MPCController(vehicle, g["conditions"], g["constraints"], g["plant"], g["mpc"], pb, g["baseline"])
+    mk = lambda: MPCController(vehicle, g["conditions"], g["constraints"], g["plant"], g["mpc"], pb, g["baseline"])
+    ctl = mk()
     states = []
 
     class Recorder:
@@ -118,20 +113,34 @@ def test_warm_start_changes_time_not_solution(vehicle, setup):
             return ctl.command(k, st)
 
     simulate(vehicle, tr["v_mps"].to_numpy(), g["conditions"], g["constraints"], Recorder(), g["plant"])
-    compared = 0
-    for k in (30, 60, 90):
-        ctl2 = MPCController(vehicle, g["conditions"], g["constraints"], g["plant"], g["mpc"], pb, g["baseline"])
-        for j in range(k):           # rebuild the warm start history up to step k
-            ctl2.command(j, states[j])
-        *_, rw, ww, _, ok_w, it_w, _ = ctl2.solve(k, states[k], warm=True)
-        *_, rc, wc, _, ok_c, it_c, _ = ctl2.solve(k, states[k], warm=False)
-        if not (ok_w and ok_c):
-            continue
-        compared += 1
-        assert float(rw["f"]) == pytest.approx(float(rc["f"]), rel=1e-4)
-        assert np.max(np.abs(ww[:8] - wc[:8])) < 1e-3   # x_0 and the first stage's inputs
-        assert it_w <= it_c
-    assert compared >= 2
+    out = []
+    for k in steps:
+        c2 = mk()
+        for j in range(k):           # the same warm-start history up to step k
+            c2.command(j, states[j])
+        *_, rw, ww, _, ok_w, it_w, _ = c2.solve(k, states[k], warm=True)
+        *_, rc, wc, _, ok_c, it_c, _ = c2.solve(k, states[k], warm=False)
+        assert ok_w and ok_c
+        out.append((float(rw["f"]), float(rc["f"]), it_w, it_c, ww, wc))
+    return out
+
+
+def test_warm_start_changes_time_not_solution(vehicle):
+    """Same NLP, warm vs cold start: same optimum (objective and first inputs), fewer iterations
+    warm in total. Steps t = 60 s and 90 s of UDDS; t = 30 s is the known exception below."""
+    res = _warm_cold(vehicle, (60, 90))
+    for fw, fc, *_ , ww, wc in res:
+        assert fw == pytest.approx(fc, rel=1e-6)
+        assert np.max(np.abs(ww[:8] - wc[:8])) < 1e-4   # x_0 and the first stage's inputs
+    assert sum(r[2] for r in res) < sum(r[3] for r in res)
+
+
+@pytest.mark.xfail(strict=True, reason="non-convex NLP (engine on/off indicator): at t = 30 s of "
+                   "UDDS the warm and cold starts end in local optima 3 % apart; issue 5 report")
+def test_warm_start_same_optimum_at_every_step(vehicle):
+    (fw, fc, *_), = _warm_cold(vehicle, (30,))
+    assert fw == pytest.approx(fc, rel=1e-3)
+
 
 def test_run_id_roundtrip_and_errors():
     assert run_id("bin7", "eco", "mpc", "estimated", 5) == "bin7-eco-mpc-estimated-hr5"
