@@ -171,3 +171,12 @@ def test_eco_estimated_run_with_plans_is_charge_sustaining():
     assert s["soc_min"] >= c["soc_min"] - c["margin_soc"] and s["t_cl_min_c"] >= c["t_cl_min_c"] - c["margin_t_c"]
     assert s["t_cat_min_c"] >= c["t_cat_min_c"] - c["margin_t_c"]
     assert r.run_id == "udds-eco-mpc-estimated-hr5"
+
+
+def test_same_inputs_same_run():
+    tr = _trace(40)
+    cfg = load_config()
+    a = execute_run(RunSpec("udds", "normal", "mpc", "exact", 5), cfg, tr)
+    b = execute_run(RunSpec("udds", "normal", "mpc", "exact", 5), cfg, tr)
+    cols = ["p_eng_w", "p_bat_w", "engine_on", "soc", "t_cl_c", "t_cat_c", "mpc_iter", "solver_status"]
+    assert a.trajectory[cols].equals(b.trajectory[cols])
