@@ -37,8 +37,8 @@ control:
   replan_tol_pos_m: 1.0      # ... but the plan in force is kept while the vehicle is within this of it,
   replan_tol_speed_mps: 0.3  #     and this in speed, and its green windows have not moved (0 = always re-solve)
   replan_max_age_s: 10.0     #     and it is younger than this
-  background: normal         # how the 50 eco-tagged vehicles drive in the ego counterfactual; must match the
-                             # traffic stage's base run (traffic_simulate runs without the eco hook: normal)
+  background: eco            # how the 50 eco-tagged vehicles drive in the ego counterfactual; must match the
+                             # traffic stage's base run (traffic_simulate drives them eco, SPEC 3)
   v2i_range_m: 600.0         # SPaT received within this distance of a stop line
 glosa:                       # SUMO device.glosa (sumo.dlr.de/docs/Simulation/GLOSA.html)
   range_m: 300.0             # device.glosa.range; same as the DSRC range above (SUMO default 100 m)

@@ -5,11 +5,18 @@
 
 ECO_BINS = list(CFG["ego"]["bins"])
 ECO_MODES = ["normal", "glosa", "eco"]
+# the `eco` run of the comparison is the traffic stage's base run (rule traffic_simulate)
+ECO_RUN = {m: {"trajectories": f"{RES}/eco/compare/{m}/trajectories.parquet",
+               "summary": f"{RES}/eco/compare/{m}/summary.json",
+               "queue_est": f"{RES}/eco/compare/{m}/queue_est.parquet",
+               "queue_xml": f"{RES}/eco/compare/{m}/queue_output.xml"} for m in ECO_MODES}
+ECO_RUN["eco"]["trajectories"] = f"{RES}/traffic/trajectories.parquet"
+ECO_RUN["eco"]["summary"] = f"{RES}/traffic/sim_summary.json"
 
 
 rule eco_compare_run:
-    """Full corridor run with the 50 eco-tagged vehicles driving normally / with GLOSA / with our
-    plans; the queue estimator logs its estimates next to SUMO's --queue-output."""
+    """Full corridor run with the 50 eco-tagged vehicles driving normally / with GLOSA (the run
+    with our plans is traffic_simulate); the queue estimator logs beside SUMO's --queue-output."""
     input:
         network=rules.traffic_network.output.network,
         signals=rules.traffic_network.output.signals,
@@ -20,7 +27,7 @@ rule eco_compare_run:
         queue_est=f"{RES}/eco/compare/{{mode}}/queue_est.parquet",
         queue_xml=temp(f"{RES}/eco/compare/{{mode}}/queue_output.xml"),
     wildcard_constraints:
-        mode="normal|glosa|eco",
+        mode="normal|glosa",
     params:
         traffic=CFG["traffic"],
         eco=CFG["eco"],
@@ -67,10 +74,10 @@ rule eco_ego:
 rule eco_table:
     """RES/tables/eco_comparison.csv (+ queue-estimator error table)."""
     input:
-        trajectories=[f"{RES}/eco/compare/{m}/trajectories.parquet" for m in ECO_MODES],
-        summaries=[f"{RES}/eco/compare/{m}/summary.json" for m in ECO_MODES],
-        queue_est=[f"{RES}/eco/compare/{m}/queue_est.parquet" for m in ECO_MODES],
-        queue_xml=[f"{RES}/eco/compare/{m}/queue_output.xml" for m in ECO_MODES],
+        trajectories=[ECO_RUN[m]["trajectories"] for m in ECO_MODES],
+        summaries=[ECO_RUN[m]["summary"] for m in ECO_MODES],
+        queue_est=[ECO_RUN[m]["queue_est"] for m in ECO_MODES],
+        queue_xml=[ECO_RUN[m]["queue_xml"] for m in ECO_MODES],
         ego=[f"{RES}/ego/bin{b}/ego.json" for b in ECO_BINS],
         trip_normal=[f"{RES}/ego/bin{b}/trip_normal.parquet" for b in ECO_BINS],
         trip_eco=[f"{RES}/ego/bin{b}/trip_eco.parquet" for b in ECO_BINS],

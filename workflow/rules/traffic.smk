@@ -25,23 +25,29 @@ rule traffic_network:
 
 
 rule traffic_simulate:
-    """libsumo stepping loop over the whole demand; 1 Hz trajectories of the ego-route vehicles."""
+    """The corridor's base run in libsumo over the whole demand: 1 Hz trajectories of the
+    ego-route vehicles, the 50 eco-tagged ones driving their eco plans (SPEC 3, issue 4), with the
+    queue estimator logging beside SUMO's --queue-output (this is the eco-driving comparison's
+    `eco` run, so it is not simulated twice)."""
     input:
         network=rules.traffic_network.output.network,
         signals=rules.traffic_network.output.signals,
-        code=code("traffic", "config"),
+        code=code("traffic", "config", "eco", "forecast"),
     output:
         trajectories=f"{RES}/traffic/trajectories.parquet",
         summary=f"{RES}/traffic/sim_summary.json",
+        queue_est=f"{RES}/eco/compare/eco/queue_est.parquet",
+        queue_xml=temp(f"{RES}/eco/compare/eco/queue_output.xml"),
     params:
         traffic=CFG["traffic"],
+        eco=CFG["eco"],
     log:
         main=f"{RES}/logs/traffic_simulate.log",
         sumo=f"{RES}/logs/traffic_simulate_sumo.log",
     benchmark:
         f"{RES}/benchmarks/traffic_simulate.tsv"
     resources:
-        runtime=15,
+        runtime=30,
         mem_mb=3000,
     script:
         "../scripts/traffic_simulate.py"

@@ -1,13 +1,14 @@
-"""Rule traffic_simulate: run the corridor in libsumo (no hook: eco vehicles drive normally)."""
+"""Rule traffic_simulate: the corridor's base run, eco-tagged vehicles driving their plans."""
 import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
 from _common import setup_logging  # noqa: E402
 
-from iptm.traffic.stage import simulate  # noqa: E402
+from iptm.eco.stage import compare_run  # noqa: E402
 
-setup_logging(snakemake)  # noqa: F821
-simulate(snakemake.params.traffic, snakemake.input.network, snakemake.input.signals,  # noqa: F821
-         snakemake.output.trajectories, snakemake.output.summary,  # noqa: F821
-         sumo_log=snakemake.log.sumo)  # noqa: F821
+sm = snakemake  # noqa: F821
+setup_logging(sm)
+compare_run(sm.params.traffic, sm.params.eco, "eco", sm.input.network, sm.input.signals,
+            sm.output.trajectories, sm.output.summary, sm.output.queue_est, sm.output.queue_xml,
+            sumo_log=sm.log.sumo)

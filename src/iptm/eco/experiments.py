@@ -1,16 +1,12 @@
 """Eco-driving runs of the corridor: no planning, SUMO's GLOSA device, and our planner; the ego
 counterfactual (same seed and departure, the ego driving eco).
 
-The simulation itself is the traffic stage's ``iptm.traffic.simulate.run_simulation``. Two
-things it does not take as arguments are added here from outside, without editing it:
-``--queue-output`` (validation of the queue estimator) and the ``device.glosa`` options (the
-GLOSA reference). :func:`_extra_sumo_args` appends them to the SUMO command line that
-``run_simulation`` builds, for the duration of one call.
+The simulation itself is the traffic stage's ``iptm.traffic.simulate.run_simulation``; the
+options it does not build itself, ``--queue-output`` (validation of the queue estimator) and the
+``device.glosa`` options (the GLOSA reference), go through its ``extra_args``.
 """
 from __future__ import annotations
 
-import contextlib
-import inspect
 import logging
 import time
 from dataclasses import dataclass
@@ -26,28 +22,6 @@ log = logging.getLogger(__name__)
 
 Mode = Literal["normal", "glosa", "eco"]
 MODES: tuple[str, ...] = ("normal", "glosa", "eco")
-
-
-@contextlib.contextmanager
-def _extra_sumo_args(args: Sequence[str]):
-    import iptm.traffic.simulate as ts
-
-    if not args:
-        yield
-        return
-    if not hasattr(ts, "_sumo_args"):
-        raise RuntimeError("iptm.traffic.simulate no longer builds its SUMO command in _sumo_args; "
-                           f"cannot add {list(args)} (queue-output / GLOSA) to the run")
-    orig = ts._sumo_args
-
-    def patched(*a, **k):
-        return list(orig(*a, **k)) + list(args)
-
-    ts._sumo_args = patched
-    try:
-        yield
-    finally:
-        ts._sumo_args = orig
 
 
 def glosa_args(eco: EcoConfig, veh_ids: Iterable[str]) -> list[str]:
@@ -100,9 +74,9 @@ def run_mode(traffic_cfg: Any, net_dir: Path | str, signals: dict[str, Any], eco
         extra += ["--queue-output", str(queue_output),
                   "--queue-output.period", f"{eco.metrics.validation_period_s}"]
     wall0 = time.perf_counter()
-    with _extra_sumo_args(extra):
-        out = run_simulation(traffic_cfg, net_dir, signals, hooks=hooks,
-                             switch_to_eco=switch if mode == "eco" else (), sumo_log=sumo_log)
+    out = run_simulation(traffic_cfg, net_dir, signals, hooks=hooks,
+                         switch_to_eco=switch if mode == "eco" else (), sumo_log=sumo_log,
+                         extra_args=extra)
     summary = dict(out.summary)
     summary.update({"mode": mode, "wall_total_s": round(time.perf_counter() - wall0, 3)})
     if hook is not None:
