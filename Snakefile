@@ -7,8 +7,8 @@
 from pathlib import Path
 
 from iptm.config import load_config
-from iptm.pipeline.sweep import RunSpec
 from iptm.pipeline.sweep import expand as expand_runs
+from iptm.pipeline.sweep import parse_run_id
 from iptm.report.paper_figures import scenario_runs
 
 OVERRIDES = list(config.get("overrides", []))

@@ -5,7 +5,7 @@ import yaml
 
 from iptm.config import ConfigError, load_config
 from iptm.pipeline.check import run_checks
-from iptm.pipeline.sweep import RunSpec, expand
+from iptm.pipeline.sweep import expand, parse_run_id
 from iptm.pipeline.tables import SUMMARY_COLUMNS, claims_table, summary_row
 
 TOL = yaml.safe_load(open("conf/tolerances.yaml"))
@@ -20,12 +20,12 @@ def test_paper_sweep_expands_to_the_papers_runs():
 
 @pytest.mark.parametrize("rid", ["bin7-normal-rule", "bin10-eco-mpc-estimated-hr20"])
 def test_run_id_round_trip(rid):
-    assert RunSpec.parse(rid).run_id == rid
+    assert parse_run_id(rid).run_id == rid
 
 
 def test_bad_run_id_and_bad_sweep_are_rejected():
-    with pytest.raises(ValueError, match="bin<b>"):
-        RunSpec.parse("bin7-sporty-rule")
+    with pytest.raises(ValueError, match="drive='sporty'"):
+        parse_run_id("bin7-sporty-rule")
     with pytest.raises(ConfigError, match=r"sweep.bins = \[11\]|bins=\[11\]"):
         load_config(["sweep.bins=[11]"])
     with pytest.raises(ConfigError, match="h_r"):

@@ -6,8 +6,8 @@ RUN_IDS = [r.run_id for r in RUNS]
 
 
 def _run_inputs(wc):
-    spec = RunSpec.parse(wc.run_id)
-    ego = f"{RES}/ego/bin{spec.bin}"
+    spec = parse_run_id(wc.run_id)
+    ego = f"{RES}/ego/{spec.trip}"
     inp = {"trip": f"{ego}/trip_{spec.drive}.parquet",
            "code": code("vehicle", "sim", "control", "forecast", "pipeline")}
     if spec.preview == "estimated":
@@ -20,7 +20,7 @@ def _run_inputs(wc):
 def _run_slices(wc):
     """The config a run depends on: an MPC run also depends on conf/mpc (its H_r from the run id),
     a rule-based run does not (so changing conf/mpc/ leaves the baselines alone)."""
-    spec = RunSpec.parse(wc.run_id)
+    spec = parse_run_id(wc.run_id)
     groups = ["vehicle", "conditions", "constraints", "plant", "baseline"]
     out = slices(*groups)
     if spec.controller == "mpc":
@@ -39,7 +39,6 @@ rule run:
     wildcard_constraints:
         run_id=r"bin\d+-(normal|eco)-(rule|mpc-(exact|estimated)-hr\d+)",
     params:
-        spec=lambda wc: vars(RunSpec.parse(wc.run_id)),
         cfg=_run_slices,
     log:
         f"{RES}/logs/runs/{{run_id}}.log",

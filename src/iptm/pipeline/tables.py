@@ -13,7 +13,7 @@ from typing import Any, Callable, Iterable, Mapping
 import numpy as np
 import pandas as pd
 
-from iptm.pipeline.sweep import RunSpec, case_run
+from iptm.pipeline.sweep import case_run, parse_run_id, trip_bin
 
 SUMMARY_COLUMNS = ["run_id", "bin", "drive", "controller", "preview", "h_r", "fuel_g", "fuel_corr_g",
                    "engine_on_ratio", "soc_init", "soc_end", "t_cl_min_c", "t_cl_max_c", "t_cat_min_c",
@@ -29,9 +29,9 @@ def format_violations(violations: Iterable[Mapping[str, Any]]) -> str:
 
 
 def summary_row(run_id: str, summary: Mapping[str, Any]) -> dict[str, Any]:
-    spec = RunSpec.parse(run_id)
-    row = {"run_id": run_id, "bin": spec.bin, "drive": spec.drive, "controller": spec.controller,
-           "preview": spec.preview, "h_r": spec.h_r}
+    spec = parse_run_id(run_id)
+    row = {"run_id": run_id, "bin": trip_bin(spec), "drive": spec.drive, "controller": spec.controller,
+           "preview": spec.preview or "none", "h_r": spec.h_r or 0}
     for col in SUMMARY_COLUMNS[6:]:
         if col == "violations":
             row[col] = format_violations(summary.get("violations", []))
