@@ -3,6 +3,9 @@ solver: fatrop           # fatrop | ipopt (both ship with casadi 3.8); benchmark
 h_r: 5                   # short receding horizon, steps (paper Scenario I/II: H_r = 5; sweep: 20)
 dt1_s: 1.0               # short-range step (paper: delta_t1 = 1 s)
 dt2_s: 10.0              # long-range step to the predicted trip end (paper: delta_t2 = 10 s)
+engine_switching: indicator   # indicator: on = logistic(P_eng) with P_bat the decision (paper's
+                              # variable); decision: on-share in [0, 1] and P_eng are decisions
+                              # (allows engine-on at low load for heat); see src/iptm/control/mpc.py
 integrator: euler
 jit: false               # compile the NLP to C with the system compiler (faster solves, slower build)
 # The long horizon shrinks: NLPs are prebuilt once per run for long-stage capacities

@@ -63,7 +63,8 @@ from iptm.vehicle.params import VehicleParams
 log = logging.getLogger(__name__)
 
 NX = 3                                   # SOC, T_cl (C), T_cat (C)
-NU = 5                                   # P_bat (kW), slacks: SOC, T_cl, T_cat, terminal SOC
+NU = 6                                   # power (kW), engine on, slacks: SOC, T_cl, T_cat, terminal SOC
+IS = 2                                   # index of the first slack in u
 X_SCALE = np.array([1.0, 10.0, 100.0])   # decision state = physical / scale
 NSP = 4                                  # stage parameters: dt, P_trac (kW), v, mask
 NGP = 7                                  # global parameters after x0: soc lo/hi, cl lo/hi, cat, end lo/hi
@@ -77,15 +78,22 @@ OK_STATUS = {"Solve_Succeeded", "Solved_To_Acceptable_Level", "Feasible_Point_Fo
 
 def _stage_function(p: VehicleParams, p_aux_w: float, t_amb_c: float, heating: bool,
                     cfg: MPCConfig) -> ca.Function:
-    """One stage: (x_dec, u, stage params) -> (x_next_dec, fuel g, P_eng kW, P_bat drawn kW)."""
+    """One stage: (x_dec, u, stage params) -> (x_next_dec, fuel g, P_eng kW, P_bat drawn kW).
+
+    ``engine_switching == "indicator"``: u[0] = P_bat (kW), on = logistic indicator of P_eng;
+    ``"decision"``: u[0] = P_eng when on (kW), u[1] = on in [0, 1] (share of the stage the engine
+    runs), P_bat follows from the bus balance."""
     sm = cfg.smoothing
     xd = ca.SX.sym("x", NX)
     u = ca.SX.sym("u", NU)
     sp = ca.SX.sym("sp", NSP)
     dt, p_trac, v = sp[0], sp[1] * 1e3, sp[2]
-    p_bat = u[0] * 1e3
-    p_eng = p_trac + p_aux_w - p_bat
-    on = ops.step(p_eng - sm.engine_on_center_w, sm.engine_on_w)
+    if cfg.engine_switching == "indicator":
+        p_eng = p_trac + p_aux_w - u[0] * 1e3
+        on = ops.step(p_eng - sm.engine_on_center_w, sm.engine_on_w)
+    else:
+        p_eng = u[0] * 1e3
+        on = u[1]
     p_eng_del = on * p_eng
     p_drawn = p_trac + p_aux_w - p_eng_del
     # keep the battery model's square root real during iterations (the limit itself is a constraint)
@@ -235,24 +243,29 @@ class MPCController:
             mask = sps[k][3]
             wt = mask + pen.masked_stage_factor * (1 - mask)
             u = us[k]
-            f += fuel + wt * (pen.soc_g * u[1] + pen.t_cl_g_per_c * u[2] + pen.t_cat_g_per_c * u[3])
-            f += pen.soc_end_g * u[4] + pen.p_bat_reg_g_per_kw2 * (sps[k][0] + 1e-2) * u[0] ** 2
+            f += fuel + wt * (pen.soc_g * u[IS] + pen.t_cl_g_per_c * u[IS + 1] + pen.t_cat_g_per_c * u[IS + 2])
+            f += pen.soc_end_g * u[IS + 3] + pen.p_bat_reg_g_per_kw2 * (sps[k][0] + 1e-2) * u[0] ** 2
+            if cfg.engine_switching == "indicator":   # u[1] unused: keep it determined
+                f += pen.p_bat_reg_g_per_kw2 * u[1] ** 2
             # dynamics first (FATROP: x_{k+1} - F(x_k, u_k)), then the initial condition, then path
             g.append(xs[k + 1] - xn); gi_dyn[k] = np.arange(ng, ng + NX); ng += NX; eq += [True] * NX
             if k == 0:
                 g.append(xs[0] - x0p / X_SCALE); gi_init[:] = np.arange(ng, ng + NX); ng += NX
                 eq += [True] * NX
             y = xn * X_SCALE
+            # indicator: P_eng (kW) in [0, max]; decision: P_bat drawn (kW) >= -P_chg,max
+            first = (sps[k][1] + self.p_aux_w * 1e-3 - u[0] if cfg.engine_switching == "indicator"
+                     else p_drawn_kw)
             path = ca.vertcat(
-                sps[k][1] + self.p_aux_w * 1e-3 - u[0],                   # P_eng (kW) in [0, max]
+                first,                                                    # see lbg/ubg below
                 p_drawn_kw,                                               # <= P_dis,max (kW)
-                y[0] + u[1] - soc_lo, soc_hi - y[0] + u[1],               # >= 0
-                (y[1] + u[2] - cl_lo) / 10.0, (cl_hi - y[1] + u[2]) / 10.0,
-                (y[2] + u[3] - cat_lo) / 100.0)
+                y[0] + u[IS] - soc_lo, soc_hi - y[0] + u[IS],             # >= 0
+                (y[1] + u[IS + 1] - cl_lo) / 10.0, (cl_hi - y[1] + u[IS + 1]) / 10.0,
+                (y[2] + u[IS + 2] - cat_lo) / 100.0)
             g.append(path); gi_path[k] = np.arange(ng, ng + NG_PATH); ng += NG_PATH
             eq += [False] * NG_PATH
             if k == n - 1:
-                g.append(ca.vertcat(y[0] + u[4] - end_lo, end_hi - y[0] + u[4]))
+                g.append(ca.vertcat(y[0] + u[IS + 3] - end_lo, end_hi - y[0] + u[IS + 3]))
                 gi_end[:] = np.arange(ng, ng + 2); ng += 2; eq += [False, False]
         w.append(xs[n]); xi[n] = np.arange(nw, nw + NX); nw += NX
         nlp = {"x": ca.vertcat(*w), "p": ca.vertcat(gp, *sps), "f": f, "g": ca.vertcat(*g)}
@@ -275,14 +288,17 @@ class MPCController:
         lbx = np.zeros(nw); ubx = np.full(nw, np.inf)
         for k in range(n + 1):
             lbx[xi[k]] = X_LB; ubx[xi[k]] = X_UB
+        ind = cfg.engine_switching == "indicator"
         for k in range(n):
-            lbx[ui[k][0]] = -b.p_chg_max_w * 1e-3
-            ubx[ui[k][0]] = b.p_dis_max_w * 1e-3
+            lbx[ui[k][0]] = -b.p_chg_max_w * 1e-3 if ind else 0.0
+            ubx[ui[k][0]] = (b.p_dis_max_w if ind else self.p.engine.p_max_w) * 1e-3
+            lbx[ui[k][1]], ubx[ui[k][1]] = 0.0, 1.0
         lbg = np.zeros(ng); ubg = np.zeros(ng)
         for k in range(n):
             gp_ = gi_path[k]
-            lbg[gp_] = [0.0, -np.inf, 0, 0, 0, 0, 0]
-            ubg[gp_] = [self.p.engine.p_max_w * 1e-3, b.p_dis_max_w * 1e-3, np.inf, np.inf, np.inf, np.inf, np.inf]
+            lbg[gp_] = [0.0 if ind else -b.p_chg_max_w * 1e-3, -np.inf, 0, 0, 0, 0, 0]
+            ubg[gp_] = [self.p.engine.p_max_w * 1e-3 if ind else np.inf, b.p_dis_max_w * 1e-3,
+                        np.inf, np.inf, np.inf, np.inf, np.inf]
         lbg[gi_end] = 0.0; ubg[gi_end] = np.inf
         return _NLP(n, solver, solver_cold, xi, ui, gi_dyn, gi_path, gi_init, gi_end, nw, ng, lbx, ubx, lbg, ubg)
 
@@ -343,20 +359,24 @@ class MPCController:
                 on_prev = bool(r.engine_on)
             else:
                 p_eng = demand - r.p_bat_w
+                on_prev = p_eng > 0
             p_bat = np.clip(demand - p_eng, -self.p.battery.p_chg_max_w, self.p.battery.p_dis_max_w)
-            u = np.array([p_bat * 1e-3, 0, 0, 0, 0])
+            if self.cfg.engine_switching == "indicator":
+                u = np.array([p_bat * 1e-3, 0, 0, 0, 0, 0])
+            else:
+                u = np.array([(demand - p_bat) * 1e-3 if on_prev else 0.0, 1.0 if on_prev else 0.0, 0, 0, 0, 0])
             w0[nlp.xi[k]] = x
             xn = np.asarray(self.stage_fn(x, u, sp[k])[0]).ravel()
             y = xn * X_SCALE
-            u[1] = max(levels[0] - y[0], y[0] - levels[1], 0.0)
-            u[2] = max(levels[2] - y[1], y[1] - levels[3], 0.0)
-            u[3] = max(levels[4] - y[2], 0.0)
+            u[IS] = max(levels[0] - y[0], y[0] - levels[1], 0.0)
+            u[IS + 1] = max(levels[2] - y[1], y[1] - levels[3], 0.0)
+            u[IS + 2] = max(levels[4] - y[2], 0.0)
             w0[nlp.ui[k]] = u
             x = np.clip(xn, X_LB, X_UB)
             t += sp[k, 0]
         w0[nlp.xi[nlp.n]] = x
         y = x * X_SCALE
-        w0[nlp.ui[nlp.n - 1][4]] = max(levels[5] - y[0], y[0] - levels[6], 0.0)
+        w0[nlp.ui[nlp.n - 1][IS + 3]] = max(levels[5] - y[0], y[0] - levels[6], 0.0)
         return w0, np.zeros(nlp.nw), np.zeros(nlp.ng)
 
     def _shifted(self, nlp: _NLP, sp: np.ndarray, x0: np.ndarray, t_now: float):
@@ -439,7 +459,7 @@ class MPCController:
                 self.stats.infeasible += 1
             info.update(mpc_fallback="none", mpc_slack_max=slack, mpc_obj_g=float(res["f"]),
                         mpc_soc_end_pred=float(sol.x[-1, 0] * X_SCALE[0]))
-            return self._engine_command(float(sol.u[0, 0] * 1e3), state, info)
+            return self._engine_command(sol.u[0], state, info)
         return self._fallback(k, state, info)
 
     @staticmethod
@@ -478,11 +498,15 @@ class MPCController:
                      k + 1, n, rate, (n - k - 1) / rate, float(np.median(self.stats.solve_ms)),
                      self.stats.fallbacks)
 
-    def _engine_command(self, p_bat_w: float, state: PlantState, info: dict) -> Command:
-        """The plan's first battery power as the engine request it implies, with the on/off
-        decision of the NLP's indicator (on iff P_eng >= its centre)."""
-        p_eng = state.p_trac_w + state.p_aux_w - p_bat_w
-        on = p_eng >= self.cfg.smoothing.engine_on_center_w
+    def _engine_command(self, u: np.ndarray, state: PlantState, info: dict) -> Command:
+        """A stage's inputs as the engine request the plant gets. Indicator: the engine share of
+        the planned battery power, on iff it is at least the indicator's centre. Decision: on iff
+        the planned on-share of the stage is at least one half, at the planned P_eng."""
+        if self.cfg.engine_switching == "indicator":
+            p_eng = state.p_trac_w + state.p_aux_w - float(u[0]) * 1e3
+            on = p_eng >= self.cfg.smoothing.engine_on_center_w
+        else:
+            p_eng, on = float(u[0]) * 1e3, float(u[1]) >= 0.5
         return Command(p_eng_w=max(p_eng, 0.0) if on else 0.0, engine_on=bool(on), info=info)
 
     def _fallback(self, k: int, state: PlantState, info: dict) -> Command:
@@ -493,7 +517,7 @@ class MPCController:
         if fb.policy == "shifted_plan" and prev is not None and state.t_s - prev.t_solved <= fb.max_plan_age:
             j = int(np.clip(np.searchsorted(prev.t_nodes, state.t_s + 0.5, side="right") - 1, 0, len(prev.u) - 1))
             kind = "shifted_plan"
-            cmd = self._engine_command(float(prev.u[j, 0] * 1e3), state, {})
+            cmd = self._engine_command(prev.u[j], state, {})
         if cmd is None:
             r = self.rule.command(k, state)
             cmd = Command(p_eng_w=r.p_eng_w, engine_on=r.engine_on) if r.p_eng_w is not None else Command(p_bat_w=r.p_bat_w)

@@ -49,6 +49,7 @@ class MPCConfig(Strict):
     h_r: int = Field(ge=1, le=120)          # short receding horizon, steps of dt1_s
     dt1_s: float = Field(gt=0)              # short-range step (paper: 1 s)
     dt2_s: float = Field(gt=0)              # long-range step (paper: 10 s)
+    engine_switching: Literal["indicator", "decision"]  # see iptm.control.mpc
     integrator: Literal["euler", "rk4"]   # one step per stage, inputs held
     jit: bool                               # compile the NLP functions to C (needs a C compiler)
     min_long_stages: int = Field(ge=1)      # smallest long-horizon capacity of a prebuilt NLP
