@@ -12,7 +12,8 @@ jit: false               # compile the NLP to C with the system compiler (faster
 # n_max, n_max/f, n_max/f^2, ... >= min_long_stages; each solve uses the smallest one that fits
 # and zero-duration (masked) tail stages fill the rest. Ours (solve-time trade-off).
 min_long_stages: 8
-bucket_factor: 2.0
+bucket_factor: 1.4       # 1.4 vs 2: median solve 18 vs 20 ms, max 89 vs 115 ms (UDDS 400 s, fatrop)
+capacity_margin: 0.1     # room for a forecast that predicts a later trip end (beyond: tail stages merge)
 smoothing:               # ours: widths of the smooth model variants inside the NLP
   engine_on_center_w: 5000.0  # engine on iff its power share >= this (the MPC sends engine requests);
                               # indicator 3.4 % at 0 W, 96.6 % at 10 kW (the OOL's first point)

@@ -206,7 +206,7 @@ class MPCController:
         self.stage_fn = _stage_function(vehicle, self.p_aux_w, conditions.t_amb_c, conditions.heating, cfg)
         # long-stage capacities: from the first preview (with slack for a slower forecast)
         n_long0 = preview.at(0).n_long
-        cap = max(int(math.ceil(n_long0 * 1.2)) + 1, cfg.min_long_stages)
+        cap = max(int(math.ceil(n_long0 * (1 + cfg.capacity_margin))) + 1, cfg.min_long_stages)
         caps = [cap]
         while caps[-1] / cfg.bucket_factor >= cfg.min_long_stages:
             caps.append(int(math.ceil(caps[-1] / cfg.bucket_factor)))

@@ -54,6 +54,7 @@ class MPCConfig(Strict):
     jit: bool                               # compile the NLP functions to C (needs a C compiler)
     min_long_stages: int = Field(ge=1)      # smallest long-horizon capacity of a prebuilt NLP
     bucket_factor: float = Field(gt=1)      # prebuilt capacities shrink by this factor
+    capacity_margin: float = Field(ge=0, le=2)  # largest capacity = (1 + margin) x first preview's long stages
     smoothing: Smoothing
     penalties: Penalties
     backoff: Backoff
