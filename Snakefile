@@ -50,7 +50,7 @@ FIGURES = [
 include: "workflow/rules/report.smk"
 
 
-FIGURES += [*PAPER_FIGS, *TRAJ_FIGS]
+FIGURES += [*PAPER_FIGS, *TRAJ_FIGS, *rules.preview_figure.output]
 
 
 rule all:

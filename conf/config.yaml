@@ -16,6 +16,7 @@ defaults:
   - ego: paper
   - forecast: paper
   - mpc: default
+  - report: paper
   - _self_
 
 seed: 0   # master seed; every random stream derives from it

@@ -152,3 +152,25 @@ rule figure_index:
         from iptm.report.figure_index import figure_readme
 
         atomic_write_text(figure_readme(input.figures), output.readme)
+
+
+rule preview_figure:
+    """Multi-range preview at one instant: actual speed vs the short- and long-range preview."""
+    input:
+        trip=f"{RES}/ego/bin{CFG['report']['preview_bin']}/trip_{CFG['report']['preview_drive']}.parquet",
+        forecast=f"{RES}/ego/bin{CFG['report']['preview_bin']}/forecast.parquet",
+        plans=f"{RES}/ego/bin{CFG['report']['preview_bin']}/eco_plans.parquet",
+        code=code("report", "forecast", "vehicle"),
+    output:
+        png=f"{RES}/figures/multi_range_preview.png",
+        pdf=f"{RES}/figures/multi_range_preview.pdf",
+    params:
+        report=CFG["report"],
+        cfg=slices("vehicle", "conditions", "mpc"),
+    log:
+        f"{RES}/logs/preview_figure.log",
+    resources:
+        runtime=2,
+        mem_mb=500,
+    script:
+        "../scripts/report_preview_figure.py"

@@ -29,6 +29,7 @@ GROUP_SCHEMAS: dict[str, str] = {
     "case": "iptm.pipeline.config:CaseConfig",
     "sweep": "iptm.pipeline.config:SweepConfig",
     "catalyst_id": "iptm.catalyst_id.config:CatalystIdConfig",
+    "report": "iptm.report.config:ReportConfig",
 }
 
 
