@@ -56,8 +56,37 @@ claims:
 # claims whose verdict depends on the machine, not the results: reported, never failed on
 benchmark_claims: [R12]
 
-# claim id -> analysis of why a faithful implementation misses the band (filled from measured results)
-known_misses: {}
+# claim id -> analysis of why a faithful implementation misses the band. Measured on the paper
+# config (traffic=plymouth, sweep=paper, seed 0), 2026-12-13; numbers in results/tables/claims.csv.
+# Nothing was tuned toward the bands; these stay visible in claims.csv with verdict `miss`.
+known_misses:
+  R1: >-
+    B saves 18.5 / 16.1 % (bins 7 / 8) instead of 1-6 %. The baseline's thermal logic is the
+    paper's (idle whenever T_cl <= 50 C), but with SPEC's public coolant model (70 kJ/K, half of
+    the waste heat to coolant, 3 kW cabin heater, -7 C) urban loads cannot lift T_cl above 50 C:
+    the rule-based engine is on 100 % of every ego trip (engine_on_ratio 1.0, t_cl_max 50.0). The
+    MPC may let T_cl fall to its 40 C floor and runs the engine 35-42 % of the time. The paper's
+    rule-based runs ended hotter than the MPC (R10), i.e. its coolant did warm past 50 C; ours
+    does not, so our baseline wastes far more idle fuel and every MPC saving is inflated.
+  R3: >-
+    Eco-driving saves -0.1 / 1.7 % fuel (rule-based) instead of 5-15 %. The bin 7 and 8 egos are
+    bin medoids that already pass every signal without stopping when driven normally (0 stops,
+    tables/eco_comparison.csv), so eco can only smooth their approaches (traction energy -2.0 /
+    +12.0 %), and with the baseline idling for heat the whole trip, fuel barely follows traction
+    energy. Across the 50 eco vehicles traction energy falls 21.6 % (stops 0.62 -> 0.02 per trip).
+  R4: >-
+    III saves 18.5 % over II (band 1-5 %): the same baseline idling as R1.
+  R5: >-
+    IV uses 1.5 % less fuel than III in bin 7 and 0.5 % more in bin 8. With MPC savings of 16-19 %
+    the value of the exact long-range preview is within the spread of the non-convex MPC's local
+    optima (warm vs cold starts differ by up to 8 % in objective early in a trip,
+    tests/control/test_mpc.py xfail); an estimated preview can land in a better optimum.
+  R8: >-
+    |IV - III| goes 1.14 -> 2.14 g in bin 7 and 0.36 -> 0.33 g in bin 8 from H_r 5 to 20 s: as R5,
+    differences of 1-2 g (about 1.5 %) are within the local-optimum spread of the MPC.
+  R9: >-
+    IV saves 19.6 % over I on average (band 8-16 %): the MPC part is inflated by the baseline
+    idling (R1) while eco adds almost nothing (R3).
 
 # (b) regression against our own committed reference (tests/reference/*.csv), per column:
 # relative tolerance on |ours - reference| / |reference|, plus an absolute floor

@@ -9,7 +9,7 @@ def _run_inputs(wc):
     spec = parse_run_id(wc.run_id)
     ego = f"{RES}/ego/{spec.trip}"
     inp = {"trip": f"{ego}/trip_{spec.drive}.parquet",
-           "code": code("config", "vehicle", "sim", "control", "forecast", "pipeline")}
+           "code": code("config", "vehicle", "sim", "control", "forecast")}
     if spec.preview == "estimated":
         inp["forecast"] = f"{ego}/forecast.parquet"
     if spec.drive == "eco" and spec.controller == "mpc":

@@ -120,7 +120,7 @@ def _r5(r, bins, b):
     ok = all(v > 0 for v in pen.values())
     if b["larger_bin"] in bins and b["smaller_bin"] in bins:
         ok = ok and pen[b["larger_bin"]] > pen[b["smaller_bin"]]
-    return (", ".join(f"bin {k}: +{_fmt(v)} %" for k, v in pen.items()),
+    return (", ".join(f"bin {k}: {v:+.2f} %" for k, v in pen.items()),
             f"IV uses more fuel than III in every bin; penalty larger in bin {b['larger_bin']}", ok)
 
 
