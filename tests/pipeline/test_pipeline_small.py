@@ -1,0 +1,91 @@
+"""End to end: the whole pipeline on the small traffic config (the same rules and code paths as
+the paper's run, 25 min of demand), then caching, invalidation and the tolerance check."""
+import json
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from iptm.pipeline.tables import CLAIM_COLUMNS, SUMMARY_COLUMNS
+from iptm.sim.plant import TRAJECTORY_COLUMNS
+
+REPO = Path(__file__).resolve().parents[2]
+SNAKEMAKE = Path(sys.executable).parent / "snakemake"
+pytestmark = pytest.mark.slow
+
+
+def smk(res: Path, *args: str, overrides=("traffic=small",), check=True) -> subprocess.CompletedProcess:
+    ov = "overrides=[" + ",".join(f'"{o}"' for o in overrides) + "]"
+    cmd = [str(SNAKEMAKE), "-j2", "--directory", str(REPO), "--config", f"results_dir={res}", ov, *args]
+    out = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True)
+    if check and out.returncode != 0:
+        raise AssertionError(f"{' '.join(cmd)} failed:\n{out.stdout[-3000:]}\n{out.stderr[-6000:]}")
+    return out
+
+
+@pytest.fixture(scope="module")
+def res(tmp_path_factory) -> Path:
+    res = tmp_path_factory.mktemp("pipeline") / "results"
+    smk(res, "all")
+    return res
+
+
+def test_all_outputs_exist_with_documented_schemas(res):
+    summary = pd.read_csv(res / "tables" / "summary.csv")
+    assert list(summary.columns) == SUMMARY_COLUMNS
+    assert len(summary) == 16 and set(summary.bin) == {7, 8}
+    claims = pd.read_csv(res / "tables" / "claims.csv")
+    assert list(claims.columns) == CLAIM_COLUMNS
+    assert {"R1", "R3", "R5", "R7", "R9", "R11", "R13"} <= set(claims.claim)
+    assert set(claims.verdict) <= {"pass", "miss", "info", "not run"}
+    for rid in summary.run_id:
+        traj = pd.read_parquet(res / "runs" / rid / "trajectory.parquet")
+        assert list(traj.columns[: len(TRAJECTORY_COLUMNS)]) == TRAJECTORY_COLUMNS
+        s = json.loads((res / "runs" / rid / "summary.json").read_text())
+        assert s["fuel_g"] == pytest.approx(traj.fuel_gps.sum(), rel=1e-9)
+        if "mpc" in rid:
+            assert {"solve_ms", "solver_status"} <= set(traj.columns)
+    for b in (7, 8):
+        for f, cols in (("trip_normal", ["t_s", "pos_m", "v_mps"]), ("trip_eco", ["t_s", "pos_m", "v_mps"]),
+                        ("forecast", ["t_rel_s", "v_mean_mps", "v_std_mps", "n"]),
+                        ("eco_plans", ["t_s", "k", "v_mps"])):
+            assert set(cols) <= set(pd.read_parquet(res / "ego" / f"bin{b}" / f"{f}.parquet").columns)
+    figs = (res / "figures" / "README.md").read_text()
+    for name in ("binned_speed_profiles.png", "corridor_map.png", "fuel_summary.png",
+                 "trajectories_bin7_scenarioII.pdf", "catalyst_identification_validation.png"):
+        assert (res / "figures" / name).stat().st_size > 1000 and name in figs
+
+
+def test_second_run_does_nothing(res):
+    out = smk(res, "all", "-n")
+    assert "Nothing to be done" in out.stdout + out.stderr
+
+
+def test_mpc_config_change_reruns_mpc_runs_only(res):
+    out = smk(res, "all", "-n", overrides=("traffic=small", "mpc.penalties.soc_g=123.0"))
+    text = out.stdout
+    assert "rule run:" in text and "traffic_simulate" not in text and "eco_ego" not in text
+    rerun = {line.split("/runs/")[1].split("/")[0] for line in text.splitlines() if "/runs/bin" in line}
+    assert rerun and all("mpc" in r for r in rerun)
+
+
+def test_regression_against_committed_reference_and_doctored_summary_fails(res, tmp_path):
+    """The run reproduces our committed reference (tests/reference/summary_small_paper.csv)
+    within conf/tolerances.yaml; a doctored summary fails the `check` target."""
+    verdicts = pd.read_csv(res / "tables" / "verdicts.csv")
+    reg = verdicts[verdicts.check == "regression"]
+    assert len(reg) > 0, "no regression reference for the small config"
+    assert (reg.verdict == "pass").all(), reg[reg.verdict != "pass"].to_string()
+    doctored = tmp_path / "results"
+    shutil.copytree(res, doctored)
+    summary = pd.read_csv(doctored / "tables" / "summary.csv")
+    summary.loc[summary.run_id == "bin8-normal-mpc-exact-hr5", ["fuel_g", "fuel_corr_g"]] *= 1.5
+    summary.to_csv(doctored / "tables" / "summary.csv", index=False)
+    out = smk(doctored, "check", check=False)
+    assert out.returncode != 0 and "tolerance check failed" in out.stdout + out.stderr
+    verdicts = pd.read_csv(doctored / "tables" / "verdicts.csv")
+    failed = set(verdicts[verdicts.verdict == "FAIL"].item)
+    assert "bin8-normal-mpc-exact-hr5:fuel_corr_g" in failed
