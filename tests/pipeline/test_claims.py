@@ -73,9 +73,10 @@ def test_claims_on_paper_like_numbers_pass():
 def test_doctored_summary_fails_the_check_unless_a_known_miss():
     s = paper_like()
     s.loc[s.run_id == "bin7-eco-rule", ["fuel_g", "fuel_corr_g"]] = 299.0  # eco saves ~0.3 %: R3 misses
-    claims = claims_table(s, load_config(), TOL)
+    unknown = {**TOL, "known_misses": {}}
+    claims = claims_table(s, load_config(), unknown)
     assert claims.set_index("claim").loc["R3", "verdict"] == "miss"
-    _, failures = run_checks(claims, s, None, TOL)
+    _, failures = run_checks(claims, s, None, unknown)
     assert any("R3" in f for f in failures)
     known = {**TOL, "known_misses": {"R3": "analysis"}}
     table, failures = run_checks(claims, s, None, known)

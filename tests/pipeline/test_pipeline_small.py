@@ -1,6 +1,7 @@
 """End to end: the whole pipeline on the small traffic config (the same rules and code paths as
 the paper's run, 25 min of demand), then caching, invalidation and the tolerance check."""
 import json
+import re
 import shutil
 import subprocess
 import sys
@@ -19,7 +20,8 @@ pytestmark = pytest.mark.slow
 
 def smk(res: Path, *args: str, overrides=("traffic=small",), check=True) -> subprocess.CompletedProcess:
     ov = "overrides=[" + ",".join(f'"{o}"' for o in overrides) + "]"
-    cmd = [str(SNAKEMAKE), "-j2", "--directory", str(REPO), "--config", f"results_dir={res}", ov, *args]
+    # targets and flags first: --config takes every following argument as a key=value pair
+    cmd = [str(SNAKEMAKE), "-j2", "--directory", str(REPO), *args, "--config", f"results_dir={res}", ov]
     out = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True)
     if check and out.returncode != 0:
         raise AssertionError(f"{' '.join(cmd)} failed:\n{out.stdout[-3000:]}\n{out.stderr[-6000:]}")
@@ -68,7 +70,7 @@ def test_mpc_config_change_reruns_mpc_runs_only(res):
     out = smk(res, "all", "-n", overrides=("traffic=small", "mpc.penalties.soc_g=123.0"))
     text = out.stdout
     assert "rule run:" in text and "traffic_simulate" not in text and "eco_ego" not in text
-    rerun = {line.split("/runs/")[1].split("/")[0] for line in text.splitlines() if "/runs/bin" in line}
+    rerun = set(re.findall(r"wildcards: run_id=([\w.-]+)", text))
     assert rerun and all("mpc" in r for r in rerun)
 
 
