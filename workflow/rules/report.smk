@@ -4,6 +4,7 @@ TOLERANCES = f"{workflow.basedir}/conf/tolerances.yaml"
 REFERENCE = f"{workflow.basedir}/tests/reference/summary_{CFG['traffic']['name']}_{CFG['sweep']['name']}.csv"
 SWEEP_BINS = list(CFG["sweep"]["bins"])
 SWEEP_HR = sorted({h for blk in CFG["sweep"]["runs"] for h in blk["h_r"]})
+FIG_HR = SWEEP_HR[0]  # the per-case figures show the sweep's shortest horizon (paper: 5 s)
 TRAJ_FIGS = [f"{RES}/figures/trajectories_bin{b}_scenario{s}.{ext}"
              for b in SWEEP_BINS for s in ("I", "II") for ext in ("png", "pdf")]
 PAPER_FIGS = [f"{RES}/figures/{n}.{ext}" for n in ("fuel_summary", "engine_on_ratio", "horizon_comparison")
@@ -112,7 +113,7 @@ rule trajectory_figure:
     """Speed, SOC, T_cl, T_cat of one bin and scenario, its cases overlaid (paper Figs. 6-9)."""
     input:
         runs=lambda wc: [f"{RES}/runs/{rid}/trajectory.parquet"
-                         for rid in scenario_runs(CFG, wc.scen, int(wc.b)).values()],
+                         for rid in scenario_runs(CFG, wc.scen, int(wc.b), FIG_HR).values()],
         code=code("report", "pipeline"),
     output:
         png=f"{RES}/figures/trajectories_bin{{b}}_scenario{{scen}}.png",
@@ -121,9 +122,9 @@ rule trajectory_figure:
         b=r"\d+",
         scen="I|II",
     params:
-        labels=lambda wc: list(scenario_runs(CFG, wc.scen, int(wc.b)).keys()),
+        labels=lambda wc: list(scenario_runs(CFG, wc.scen, int(wc.b), FIG_HR).keys()),
         constraints=CFG["constraints"],
-        title=lambda wc: f"Ego vehicle of bin #{wc.b}, Scenario {wc.scen}, H_r = 5 s",
+        title=lambda wc: f"Ego vehicle of bin #{wc.b}, Scenario {wc.scen}, H_r = {FIG_HR} s",
     log:
         f"{RES}/logs/trajectory_figure_bin{{b}}_{{scen}}.log",
     benchmark:
