@@ -83,11 +83,22 @@ def _within(x: float, lo: float, hi: float) -> bool:
 ClaimFn = Callable[[Runs, list[int], Mapping[str, Any]], tuple[str, str, bool | None]]
 
 
-def _r1(r, bins, b):
-    s = {k: r.saving("B", "A", k) for k in bins}
-    return (", ".join(f"bin {k}: {_fmt(v)} %" for k, v in s.items()),
-            f"{b['min']} % <= saving <= {b['max']} % in every bin",
-            all(_within(v, b["min"], b["max"]) for v in s.values()))
+def _saving_in_band(case: str, ref: str) -> ClaimFn:
+    """Claim: the saving of ``case`` vs ``ref`` lies in [min, max] % in every bin."""
+    def claim(r, bins, b):
+        s = {k: r.saving(case, ref, k) for k in bins}
+        return (", ".join(f"bin {k}: {_fmt(v)} %" for k, v in s.items()),
+                f"{b['min']} % <= saving <= {b['max']} % in every bin",
+                all(_within(v, b["min"], b["max"]) for v in s.values()))
+    return claim
+
+
+def _mean_saving_in_band(case: str, ref: str, label: str) -> ClaimFn:
+    """Claim: the saving of ``case`` vs ``ref``, averaged over the bins, lies in [min, max] %."""
+    def claim(r, bins, b):
+        mean = float(np.mean([r.saving(case, ref, k) for k in bins]))
+        return f"mean {_fmt(mean)} %", f"{b['min']} % <= {label} <= {b['max']} %", _within(mean, b["min"], b["max"])
+    return claim
 
 
 def _r2(r, bins, b):
@@ -101,18 +112,6 @@ def _r2(r, bins, b):
     return (", ".join(f"bin {k}: C {_fmt(sc[k])} % vs B {_fmt(sb[k])} %" for k in bins),
             f"bin {b['close_bin']}: |C - B| <= {b['close_points']} points; bin {b['worse_bin']}: C saves less than B",
             all(ok) if ok else None)
-
-
-def _r3(r, bins, b):
-    s = {k: r.saving("II", "I", k) for k in bins}
-    return (", ".join(f"bin {k}: {_fmt(v)} %" for k, v in s.items()),
-            f"{b['min']} % <= saving <= {b['max']} % in every bin",
-            all(_within(v, b["min"], b["max"]) for v in s.values()))
-
-
-def _r4(r, bins, b):
-    mean = float(np.mean([r.saving("III", "II", k) for k in bins]))
-    return f"mean {_fmt(mean)} %", f"{b['min']} % <= mean saving <= {b['max']} %", _within(mean, b["min"], b["max"])
 
 
 def _r5(r, bins, b):
@@ -150,11 +149,6 @@ def _r8(r, bins, b):
             all(g[1] < g[0] for g in gaps.values()))
 
 
-def _r9(r, bins, b):
-    mean = float(np.mean([r.saving("IV", "I", k) for k in bins]))
-    return f"mean {_fmt(mean)} %", f"{b['min']} % <= IV vs I <= {b['max']} %", _within(mean, b["min"], b["max"])
-
-
 def _r11(r, bins, b):
     mpc = r.df[r.df.controller == "mpc"]
     worst_t, worst_soc, soc_end = 0.0, 0.0, 0.0
@@ -182,8 +176,10 @@ def _r12(r, bins, b):
             med <= b["median_ms"] and mx <= b["max_ms"])
 
 
-CLAIMS: dict[str, ClaimFn] = {"R1": _r1, "R2": _r2, "R3": _r3, "R4": _r4, "R5": _r5, "R6": _r6,
-                              "R7": _r7, "R8": _r8, "R9": _r9, "R11": _r11, "R12": _r12}
+CLAIMS: dict[str, ClaimFn] = {
+    "R1": _saving_in_band("B", "A"), "R2": _r2, "R3": _saving_in_band("II", "I"),
+    "R4": _mean_saving_in_band("III", "II", "mean saving"), "R5": _r5, "R6": _r6, "R7": _r7, "R8": _r8,
+    "R9": _mean_saving_in_band("IV", "I", "IV vs I"), "R11": _r11, "R12": _r12}
 
 
 def claims_table(summary: pd.DataFrame, cfg: Mapping[str, Any], tolerances: Mapping[str, Any],
