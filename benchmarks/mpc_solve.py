@@ -185,10 +185,13 @@ def main() -> None:
         trace, _, _ = _inputs(res, spec)
         cfg = _load([*a.override, *IDEAL])   # conf/mpc/default.yaml at 1 s stages
         # stored by the hash of its config and trip (the DP and the ideal loop take minutes)
-        h = hashlib.sha256((json.dumps(cfg, sort_keys=True, default=str) + trace.to_csv()).encode()).hexdigest()[:16]
         refs = optimum.setdefault((trip, drive), {})
         for kind in kinds:
             t0, c0 = time.perf_counter(), time.process_time()
+            # the DP does not read the MPC's group: its store survives MPC changes
+            key_cfg = {g: v for g, v in cfg.items() if not (kind == "dp" and g == "mpc")}
+            blob = json.dumps(key_cfg, sort_keys=True, default=str) + trace.to_csv()
+            h = hashlib.sha256(blob.encode()).hexdigest()[:16]
             store = res / "benchmarks" / "mpc_optimum" / f"{trip}-{drive}-{kind}-{h}.parquet"
             note = "stored"
             if store.is_file() and not a.fresh_reference and kind != "nlp":

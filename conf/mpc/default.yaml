@@ -6,6 +6,16 @@ dt2_s: 10.0              # long-range step to the predicted trip end (paper: del
 engine_switching: indicator   # indicator: on = logistic(P_eng) with P_bat the decision (paper's
                               # variable); decision: on-share in [0, 1] and P_eng are decisions
                               # (allows engine-on at low load for heat); see src/iptm/control/mpc.py
+long_stage_model: hull        # engine in the long (dt2_s) stages: indicator (as in the short stages,
+                              # the paper) | hull (mean engine power; the engine runs at its
+                              # best-efficiency point for part of the stage: fuel on the convex
+                              # hull of engine-off and the OOL; see src/iptm/control/mpc.py).
+                              # Paper runs, exact preview: gap to the DP +0.25..+1.33 % -> -0.62..+0.35 %
+                              # (with the grid below; issue 14 note)
+hull_long_stages: 6           # hull: the first this many long stages only (null: all). All: the
+                              # far plan counts on cheap engine work "later" and, with a forecast
+                              # that ends the trip late, drains the battery (bin8 estimated +6..+10 %
+                              # over the DP); 6 (= far_after_s / dt2_s): +1.1..+2.2 %
 integrator: euler
 jit: false               # compile the NLP to C with the system compiler (faster solves, slower build)
 long_grid:               # long-horizon stages after the H_r short ones (see MPCConfig.LongGrid)
@@ -15,6 +25,13 @@ long_grid:               # long-horizon stages after the H_r short ones (see MPC
   first_s: 1             # graded: first long stage (s)
   growth: 1.25           # graded: ratio of consecutive stage durations
   max_s: 10              # graded: longest stage (s)
+  anchor: trip           # uniform: now (boundaries slide with the short range, the paper) | trip
+                         # (boundaries at multiples of dt2_s of trip time: the same stages every
+                         # solve; exact-preview gap to the DP mean +0.82 -> +0.48 %, issue 14 note)
+  far_after_s: 60        # anchor trip: beyond this many s of long horizon, stages of far_s
+  far_s: 20              #   (boundaries at multiples of far_s of trip time; null: dt2_s to the end).
+                         # 20 s: worst-run median 14.4 -> 9.2 ms, exact gaps unchanged; 30 s: 7.6 ms
+                         # but one exact run +3.1 % (issue 14 note)
 compile:                 # compiled NLP cached on disk by structure hash (iptm.control.nlp_cache)
   mode: cached           # off | cached (a cache miss runs the interpreted NLP and logs it); compile
                          # with benchmarks/mpc_solve.py --compile. Compiled: -30 % CPU per step (issue 14)

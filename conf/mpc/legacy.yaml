@@ -3,7 +3,8 @@
 defaults:
   - default
   - _self_
-long_grid: {kind: uniform}        # dt2_s = 10 s stages to the trip end
+long_grid: {kind: uniform, anchor: now, far_after_s: null}   # dt2_s = 10 s stages to the trip end
+long_stage_model: indicator       # the long stages' engine as in the short ones
 compile: {mode: "off", interpreted: expanded}   # interpreted, SX-expanded NLP
 departure_solve: false            # the first, cold solve is step 0's
 capacities: trip

@@ -105,7 +105,8 @@ def test_graded_durations_by_hand():
 def test_graded_stages_preserve_the_previewed_energy():
     """The graded stages of the MPC carry the 1 s preview's traction energy and distance, stage by
     stage (sums recomputed here from the 1 s demand of the trace)."""
-    ov = ["mpc.long_grid.kind=graded", "mpc.long_grid.first_s=1", "mpc.long_grid.growth=1.5",
+    ov = ["mpc.long_grid.kind=graded", "mpc.long_grid.anchor=now", "mpc.long_grid.far_after_s=null",
+          "mpc.long_grid.first_s=1", "mpc.long_grid.growth=1.5",
           "mpc.long_grid.max_s=12", "mpc.compile.mode=off"]
     ctl, tr = _controller(ov, n_s=120)
     pv = ctl.preview.at(10)
@@ -132,8 +133,12 @@ def test_departure_solve_is_not_an_on_road_step():
     assert s["mpc_departure_ms"] > 0 and s["mpc_departure_iters"] > 0
     it = r.trajectory["mpc_iter"].iloc[:-1]
     assert len(it) == 30 and it.notna().all()
-    # step 0 starts from the departure plan of the same problem: fewer iterations than cold
-    assert it.iloc[0] < s["mpc_departure_iters"]
+    # the departure solve is the cold step-0 problem solved before departure: without it, step 0
+    # is that same cold solve (same iterations), and there is no departure record
+    r0 = execute_run(RunSpec("udds", "normal", "mpc", "exact", 5),
+                     load_config(["mpc.departure_solve=false", "mpc.compile.mode=off", "mpc.long_grid.kind=uniform"]), tr)
+    assert r0.summary.get("mpc_departure_iters") is None
+    assert r0.trajectory["mpc_iter"].iloc[0] == s["mpc_departure_iters"]
 
 
 def _traj(fuel_gps, soc, p_eng_w):

@@ -64,8 +64,11 @@ from iptm.vehicle.params import VehicleParams
 log = logging.getLogger(__name__)
 
 NX = 3                                   # SOC, T_cl (C), T_cat (C)
-NU = 6                                   # power (kW), engine on, slacks: SOC, T_cl, T_cat, terminal SOC
-IS = 2                                   # index of the first slack in u
+# controls per stage: indicator: P_bat (kW), then the slacks of SOC, T_cl, T_cat; decision: P_eng
+# (kW), engine on-share, then the slacks. The last stage's SOC slack also softens the terminal
+# window (one variable fewer per stage than a terminal slack of its own: smaller Riccati blocks)
+NU = {"indicator": 4, "decision": 5}
+IS = {"indicator": 1, "decision": 2}     # index of the first slack in u
 X_SCALE = np.array([1.0, 10.0, 100.0])   # decision state = physical / scale
 NSP = 4                                  # stage parameters: dt, P_trac (kW), v, mask
 NGP = 7                                  # global parameters after x0: soc lo/hi, cl lo/hi, cat, end lo/hi
@@ -77,34 +80,59 @@ PROGRESS_EVERY = 100                      # steps between progress log lines
 OK_STATUS = {"Solve_Succeeded", "Solved_To_Acceptable_Level", "Feasible_Point_Found"}
 
 
+def best_efficiency_power_w(p: VehicleParams) -> float:
+    """The engine power of least fuel per unit of work on the warm OOL (argmin f(P) / P), W: the
+    point where the line from the origin (engine off) touches the fuel curve."""
+    grid = np.linspace(500.0, p.engine.p_max_w, 4000)
+    return float(grid[np.argmin(np.asarray(m.fuel_rate_warm_gps(p, grid)) / grid)])
+
+
 def _stage_function(p: VehicleParams, p_aux_w: float, t_amb_c: float, heating: bool,
-                    cfg: MPCConfig) -> ca.Function:
+                    cfg: MPCConfig, long: bool = False) -> ca.Function:
     """One stage: (x_dec, u, stage params) -> (x_next_dec, fuel g, P_eng kW, P_bat drawn kW).
 
     ``engine_switching == "indicator"``: u[0] = P_bat (kW), on = logistic indicator of P_eng;
     ``"decision"``: u[0] = P_eng when on (kW), u[1] = on in [0, 1] (share of the stage the engine
-    runs), P_bat follows from the bus balance."""
+    runs), P_bat follows from the bus balance.
+
+    ``long`` with ``long_stage_model == "hull"`` (indicator only): P_eng is the stage's *mean*
+    engine power, delivered by running the engine at the best-efficiency point P* for the share
+    P_eng / P* of the stage and off otherwise (the battery buffers within the stage), or at P_eng
+    all the time above P*. Fuel is then the convex hull of {off} and the warm fuel curve, a line
+    from the origin tangent at P* (a long stage lasts dt2_s: the engine can run part of it, which
+    the on/off indicator of a stage's mean demand cannot express; it made the 10 s long horizon
+    see engine work dearer than it is, and the MPC charged early, issue 14). The catalyst sees the
+    on-share, the battery and the coolant the stage's mean powers and fuel (the battery buffering
+    within the stage is not modelled: modelled by time shares, it cancelled the gain, issue 14)."""
     sm = cfg.smoothing
     xd = ca.SX.sym("x", NX)
-    u = ca.SX.sym("u", NU)
+    u = ca.SX.sym("u", NU[cfg.engine_switching])
     sp = ca.SX.sym("sp", NSP)
     dt, p_trac, v = sp[0], sp[1] * 1e3, sp[2]
+    hull = long and cfg.long_stage_model == "hull"
+    p_run = None
     if cfg.engine_switching == "indicator":
         p_eng = p_trac + p_aux_w - u[0] * 1e3
-        on = ops.step(p_eng - sm.engine_on_center_w, sm.engine_on_w)
+        if hull:
+            p_star = best_efficiency_power_w(p)
+            on = p_eng / p_star - ops.relu(p_eng / p_star - 1.0, sm.power_w / p_star)
+            p_run = p_star + ops.relu(p_eng - p_star, sm.power_w)   # engine power while it runs
+        else:
+            on = ops.step(p_eng - sm.engine_on_center_w, sm.engine_on_w)
     else:
         p_eng = u[0] * 1e3
         on = u[1]
-    p_eng_del = on * p_eng
+    p_eng_del = p_eng if hull else on * p_eng
     p_drawn = p_trac + p_aux_w - p_eng_del
     # keep the battery model's square root real during iterations (the limit itself is a constraint)
     p_cap = 0.98 * float(np.min(np.asarray(p.battery.u_oc_v)[np.asarray(p.battery.soc_grid) >= 0.3]) ** 2
                          / (4.0 * p.battery.r_dis_ohm))
     p_soc = p_drawn - ops.relu(p_drawn - p_cap, sm.power_w)
-    omega = m.engine_speed_radps(p, p_eng, sm.power_w)
-    tau = m.engine_torque_nm(p, p_eng, sm.power_w)
+    p_op = p_eng if p_run is None else p_run    # the engine's operating point while on
+    omega = m.engine_speed_radps(p, p_op, sm.power_w)
+    tau = m.engine_torque_nm(p, p_op, sm.power_w)
 
-    f_warm = m.fuel_rate_warm_gps(p, p_eng, sm.power_w)
+    f_warm = m.fuel_rate_warm_gps(p, p_op, sm.power_w)
 
     def rhs(x):
         soc, t_cl, t_cat = x[0], x[1], x[2]
@@ -134,7 +162,7 @@ class _NLP:
     solver: ca.Function
     solver_cold: ca.Function
     xi: np.ndarray        # (n+1, NX) indices of the states in w
-    ui: np.ndarray        # (n, NU) indices of the controls in w
+    ui: np.ndarray        # (n, nu) indices of the controls in w
     gi_dyn: np.ndarray    # (n, NX)
     gi_path: np.ndarray   # (n, NG_PATH)
     gi_init: np.ndarray   # (NX,)
@@ -156,8 +184,8 @@ class _NLP:
 class _Solution:
     t_nodes: np.ndarray   # absolute node times (n+1,)
     x: np.ndarray         # (n+1, NX) decision-scaled
-    u: np.ndarray         # (n, NU)
-    lam_u: np.ndarray     # (n, NU)
+    u: np.ndarray         # (n, nu)
+    lam_u: np.ndarray     # (n, nu)
     lam_x_state: np.ndarray  # (n+1, NX)
     lam_dyn: np.ndarray   # (n, NX)
     lam_path: np.ndarray  # (n, NG_PATH)
@@ -216,6 +244,8 @@ class MPCController:
         self._prev: _Solution | None = None
         self.last_preview: Preview | None = None
         self.stage_fn = _stage_function(vehicle, self.p_aux_w, conditions.t_amb_c, conditions.heating, cfg)
+        self.stage_fn_long = _stage_function(vehicle, self.p_aux_w, conditions.t_amb_c, conditions.heating,
+                                             cfg, long=True)
         # long-stage capacities: from the first preview (with slack for a slower forecast)
         n_long0 = len(self._long_stages(preview.at(0))[0])
         cap = max(int(math.ceil(n_long0 * (1 + cfg.capacity_margin))) + 1, cfg.min_long_stages)
@@ -238,30 +268,29 @@ class MPCController:
 
     # --- NLP construction ---------------------------------------------------------------------
 
-    def _stage_terms(self) -> ca.Function:
+    def _stage_terms(self, long: bool = False) -> ca.Function:
         """Everything one stage adds to the NLP: (x_k, u_k, sp_k, gp) -> (x_next, objective term,
-        path constraints, next SOC). Mapped over the stages, so the NLP (and its compiled code)
-        holds this function once, whatever the number of stages."""
+        path constraints, next SOC). Mapped over the short and over the long stages, so the NLP
+        (and its compiled code) holds each variant once, whatever the number of stages."""
         cfg, pen = self.cfg, self.cfg.penalties
-        x, u = ca.SX.sym("x", NX), ca.SX.sym("u", NU)
+        nu, i_s = NU[cfg.engine_switching], IS[cfg.engine_switching]
+        x, u = ca.SX.sym("x", NX), ca.SX.sym("u", nu)
         sp, gp = ca.SX.sym("sp", NSP), ca.SX.sym("gp", NX + NGP)
         soc_lo, soc_hi, cl_lo, cl_hi, cat_lo = (gp[NX + i] for i in range(5))
-        xn, fuel, p_eng_kw, p_drawn_kw = self.stage_fn(x, u, sp)
+        xn, fuel, p_eng_kw, p_drawn_kw = (self.stage_fn_long if long else self.stage_fn)(x, u, sp)
         mask = sp[3]
         wt = mask + pen.masked_stage_factor * (1 - mask)
-        f = fuel + wt * (pen.soc_g * u[IS] + pen.t_cl_g_per_c * u[IS + 1] + pen.t_cat_g_per_c * u[IS + 2])
-        f += pen.soc_end_g * u[IS + 3] + pen.p_bat_reg_g_per_kw2 * (sp[0] + 1e-2) * u[0] ** 2
-        if cfg.engine_switching == "indicator":   # u[1] unused: keep it determined
-            f += pen.p_bat_reg_g_per_kw2 * u[1] ** 2
+        f = fuel + wt * (pen.soc_g * u[i_s] + pen.t_cl_g_per_c * u[i_s + 1] + pen.t_cat_g_per_c * u[i_s + 2])
+        f += pen.p_bat_reg_g_per_kw2 * (sp[0] + 1e-2) * u[0] ** 2
         y = xn * X_SCALE
         # indicator: P_eng (kW) in [0, max]; decision: P_bat drawn (kW) >= -P_chg,max
         first = sp[1] + self.p_aux_w * 1e-3 - u[0] if cfg.engine_switching == "indicator" else p_drawn_kw
         path = ca.vertcat(
             first,                                                    # see lbg/ubg below
             p_drawn_kw,                                               # <= P_dis,max (kW)
-            y[0] + u[IS] - soc_lo, soc_hi - y[0] + u[IS],             # >= 0
-            (y[1] + u[IS + 1] - cl_lo) / 10.0, (cl_hi - y[1] + u[IS + 1]) / 10.0,
-            (y[2] + u[IS + 2] - cat_lo) / 100.0)
+            y[0] + u[i_s] - soc_lo, soc_hi - y[0] + u[i_s],           # >= 0
+            (y[1] + u[i_s + 1] - cl_lo) / 10.0, (cl_hi - y[1] + u[i_s + 1]) / 10.0,
+            (y[2] + u[i_s + 2] - cat_lo) / 100.0)
         return ca.Function("stage_terms", [x, u, sp, gp], [xn, f, path, y[0]])
 
     def _build(self, n: int) -> _NLP:
@@ -269,7 +298,8 @@ class MPCController:
         dynamics k, [initial condition], path k, [terminal window]), which FATROP's structure
         detection needs; the stage terms are one mapped function (``_stage_terms``)."""
         cfg = self.cfg
-        nz = NX + NU
+        nu, i_s = NU[cfg.engine_switching], IS[cfg.engine_switching]
+        nz = NX + nu
         nw = n * nz + NX
         w = ca.MX.sym("w", nw)
         pp = ca.MX.sym("p", NX + NGP + n * NSP)
@@ -278,16 +308,23 @@ class MPCController:
         z = ca.reshape(w[:n * nz], nz, n)
         xs = ca.horzcat(z[:NX, :], w[n * nz:])
         us = z[NX:, :]
-        xn, fk, path, soc_next = self._stage_terms().map(n, "serial")(xs[:, :n], us, sp, gp)
+        # stages 0..h-1 are the short ones (1 s); of the long ones, the first hull_long_stages use
+        # the long-stage model, the rest the short stages' model
+        terms = []
+        for a, b_, long in self._segments(n):
+            terms.append(self._stage_terms(long).map(b_ - a, "serial")(xs[:, a:b_], us[:, a:b_], sp[:, a:b_], gp))
+        xn, fk, path, soc_next = (ca.horzcat(*(t[i] for t in terms)) for i in range(4))
         end_lo, end_hi = gp[NX + 5], gp[NX + 6]
         u_last = us[:, n - 1]
         soc_end = soc_next[0, n - 1]
-        end = ca.vertcat(soc_end + u_last[IS + 3] - end_lo, end_hi - soc_end + u_last[IS + 3])
+        # the terminal window is softened by the last stage's SOC slack, at soc_end_g on top of
+        # that stage's own SOC penalty
+        end = ca.vertcat(soc_end + u_last[i_s] - end_lo, end_hi - soc_end + u_last[i_s])
         init = xs[:, 0] - gp[:NX] / X_SCALE
         g_all = ca.vertcat(ca.vec(xs[:, 1:] - xn), init, ca.vec(path), end)
         o_init, o_path, o_end = NX * n, NX * n + NX, NX * n + NX + NG_PATH * n
         xi = np.zeros((n + 1, NX), int)
-        ui = np.zeros((n, NU), int)
+        ui = np.zeros((n, nu), int)
         gi_dyn = np.zeros((n, NX), int)
         gi_path = np.zeros((n, NG_PATH), int)
         gi_init = np.zeros(NX, int)
@@ -295,7 +332,7 @@ class MPCController:
         perm, eq = [], []
         for k in range(n):
             xi[k] = k * nz + np.arange(NX)
-            ui[k] = k * nz + NX + np.arange(NU)
+            ui[k] = k * nz + NX + np.arange(nu)
             gi_dyn[k] = len(perm) + np.arange(NX); perm += list(range(k * NX, (k + 1) * NX)); eq += [True] * NX
             if k == 0:
                 gi_init[:] = len(perm) + np.arange(NX); perm += list(range(o_init, o_init + NX)); eq += [True] * NX
@@ -305,7 +342,7 @@ class MPCController:
                 gi_end[:] = len(perm) + np.arange(2); perm += [o_end, o_end + 1]; eq += [False, False]
         xi[n] = n * nz + np.arange(NX)
         ng = len(perm)
-        nlp = {"x": w, "p": pp, "f": ca.sum2(fk), "g": g_all[perm]}
+        nlp = {"x": w, "p": pp, "f": ca.sum2(fk) + cfg.penalties.soc_end_g * u_last[i_s], "g": g_all[perm]}
         key, lib = None, None
         if cfg.compile.mode == "cached":
             cc = cfg.compile
@@ -345,7 +382,8 @@ class MPCController:
         for k in range(n):
             lbx[ui[k][0]] = -b.p_chg_max_w * 1e-3 if ind else 0.0
             ubx[ui[k][0]] = (b.p_dis_max_w if ind else self.p.engine.p_max_w) * 1e-3
-            lbx[ui[k][1]], ubx[ui[k][1]] = 0.0, 1.0
+            if not ind:
+                lbx[ui[k][1]], ubx[ui[k][1]] = 0.0, 1.0
         lbg = np.zeros(ng); ubg = np.zeros(ng)
         for k in range(n):
             gp_ = gi_path[k]
@@ -355,6 +393,24 @@ class MPCController:
         lbg[gi_end] = 0.0; ubg[gi_end] = np.inf
         return _NLP(n, solver, solver_cold, xi, ui, gi_dyn, gi_path, gi_init, gi_end, nw, ng, lbx, ubx,
                     lbg, ubg, key=key, compiled=lib is not None, opts=opts, cold_opts=cold_opts, expr=nlp)
+
+    def _is_long_model(self, k: int) -> bool:
+        """Whether stage k uses the long-stage model (``long_stage_model``, ``hull_long_stages``)."""
+        cfg = self.cfg
+        if cfg.long_stage_model == "indicator" or k < cfg.h_r:
+            return False
+        return cfg.hull_long_stages is None or k < cfg.h_r + cfg.hull_long_stages
+
+    def _segments(self, n: int) -> list[tuple[int, int, bool]]:
+        """Runs of consecutive stages of one model: (first, end, long model)."""
+        out: list[tuple[int, int, bool]] = []
+        for k in range(n):
+            lm = self._is_long_model(k)
+            if out and out[-1][2] == lm:
+                out[-1] = (out[-1][0], k + 1, lm)
+            else:
+                out.append((k, k + 1, lm))
+        return out
 
     def compile_missing(self) -> float:
         """Compile every prebuilt NLP the cache lacks (compile.mode = cached), load the compiled
@@ -399,12 +455,26 @@ class MPCController:
 
     def _long_stages(self, pv: Preview) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Durations, mean traction powers (W) and mean speeds of the long stages: the preview's
-        (uniform grid) or the 1 s preview merged into the graded grid (energy-preserving)."""
+        (uniform grid anchored now) or the 1 s preview merged into the graded or trip-anchored
+        grid (energy-preserving)."""
         n_s = pv.n_short
         dt, pt, vv = pv.stage_dt_s[n_s:], pv.stage_p_trac_w[n_s:], pv.stage_v_mps[n_s:]
-        if self.cfg.long_grid.kind == "uniform" or len(dt) == 0:
+        lg = self.cfg.long_grid
+        if (lg.kind == "uniform" and lg.anchor == "now") or len(dt) == 0:
             return dt, pt, vv
-        e = np.concatenate([[0], np.cumsum(self.cfg.long_grid.durations(len(dt)))])
+        if lg.kind == "graded":
+            durations = lg.durations(len(dt))
+        else:   # boundaries at multiples of dt2_s of trip time (sample k + n_s starts the first
+            # stage), beyond far_after_s at multiples of far_s: a stage's boundaries never move
+            d2, t0 = int(round(self.cfg.dt2_s)), pv.k + n_s
+            far_from = None if lg.far_after_s is None else t0 + lg.far_after_s
+            edges, t = [t0], t0
+            while t < t0 + len(dt):
+                step = d2 if far_from is None or t < far_from else lg.far_s
+                t = min((t // step + 1) * step, t0 + len(dt))
+                edges.append(t)
+            durations = [int(d) for d in np.diff(edges)]
+        e = np.concatenate([[0], np.cumsum(durations)])
         cp = np.concatenate([[0.0], np.cumsum(pt * dt)])
         cv = np.concatenate([[0.0], np.cumsum(vv * dt)])
         d = np.diff(e).astype(float)
@@ -445,6 +515,7 @@ class MPCController:
             return self._shifted(nlp, sp, x0, t_now)
         # cold: roll the NLP's own model out under the rule-based controller (charge sustaining,
         # thermally safe), slacks set to the violations of that rollout
+        i_s = IS[self.cfg.engine_switching]
         w0 = np.zeros(nlp.nw)
         x = x0 / X_SCALE
         rule = RuleBasedController(self.baseline, self.p, self.soc_target)
@@ -463,21 +534,22 @@ class MPCController:
                 on_prev = p_eng > 0
             p_bat = np.clip(demand - p_eng, -self.p.battery.p_chg_max_w, self.p.battery.p_dis_max_w)
             if self.cfg.engine_switching == "indicator":
-                u = np.array([p_bat * 1e-3, 0, 0, 0, 0, 0])
+                u = np.array([p_bat * 1e-3, 0, 0, 0])
             else:
-                u = np.array([(demand - p_bat) * 1e-3 if on_prev else 0.0, 1.0 if on_prev else 0.0, 0, 0, 0, 0])
+                u = np.array([(demand - p_bat) * 1e-3 if on_prev else 0.0, 1.0 if on_prev else 0.0, 0, 0, 0])
             w0[nlp.xi[k]] = x
-            xn = np.asarray(self.stage_fn(x, u, sp[k])[0]).ravel()
+            xn = np.asarray((self.stage_fn_long if self._is_long_model(k) else self.stage_fn)(x, u, sp[k])[0]).ravel()
             y = xn * X_SCALE
-            u[IS] = max(levels[0] - y[0], y[0] - levels[1], 0.0)
-            u[IS + 1] = max(levels[2] - y[1], y[1] - levels[3], 0.0)
-            u[IS + 2] = max(levels[4] - y[2], 0.0)
+            u[i_s] = max(levels[0] - y[0], y[0] - levels[1], 0.0)
+            u[i_s + 1] = max(levels[2] - y[1], y[1] - levels[3], 0.0)
+            u[i_s + 2] = max(levels[4] - y[2], 0.0)
             w0[nlp.ui[k]] = u
             x = np.clip(xn, X_LB, X_UB)
             t += sp[k, 0]
         w0[nlp.xi[nlp.n]] = x
         y = x * X_SCALE
-        w0[nlp.ui[nlp.n - 1][IS + 3]] = max(levels[5] - y[0], y[0] - levels[6], 0.0)
+        j = nlp.ui[nlp.n - 1][i_s]
+        w0[j] = max(w0[j], levels[5] - y[0], y[0] - levels[6], 0.0)
         return w0, np.zeros(nlp.nw), np.zeros(nlp.ng)
 
     def _shifted(self, nlp: _NLP, sp: np.ndarray, x0: np.ndarray, t_now: float):
@@ -556,7 +628,8 @@ class MPCController:
         cpu_ms = self.last_cpu_ms
         retried = False
         if not success and self.cfg.fallback.retry_cold and self._prev is not None and self.cfg.warm_start:
-            # a failed warm-started solve gets one retry from the cold rule-based rollout
+            # a failed warm-started solve gets one retry from the cold rule-based rollout (a retry
+            # from the shifted plan with the cold solver's options took more iterations, issue 14)
             nlp, sp, pv, res, w, status, success, it2, ms2 = self.solve(k, state, warm=False)
             iters, solve_ms, retried = iters + max(it2, 0), solve_ms + ms2, True
             cpu_ms += self.last_cpu_ms

@@ -50,8 +50,17 @@ class LongGrid(Strict):
     ``uniform``: stages of ``dt2_s`` to the predicted trip end (the paper). ``graded``: stage i
     (i = 0, 1, ...) lasts ``min(max_s, round(first_s * growth**i))`` s (fine near the receding
     horizon, coarser towards the trip end; the last stage ends at the predicted trip end); the
-    preview is then built at 1 s and the MPC merges it into these stages (energy-preserving)."""
+    preview is then built at 1 s and the MPC merges it into these stages (energy-preserving).
+
+    ``anchor`` (uniform only): ``now``: the long stages start at the end of the short range, so
+    their boundaries slide by 1 s every solve (the paper's receding grid); ``trip``: boundaries at
+    whole multiples of ``dt2_s`` of trip time (the first long stage lasts 1..dt2_s s), so the
+    stages of one solve are the stages of the next, the demand aggregated in each stage does
+    not change from one second to the next, and the shifted warm start lands on the same stages."""
     kind: Literal["uniform", "graded"]
+    anchor: Literal["now", "trip"] = "now"
+    far_after_s: int | None = Field(default=None, ge=0)   # trip anchor: after this many s of long
+    far_s: int = Field(default=20, ge=1)                  # horizon, stages of far_s (multiple of dt2_s)
     first_s: int = Field(ge=1, le=60)
     growth: float = Field(ge=1.0, le=4.0)
     max_s: int = Field(ge=1, le=600)
@@ -61,6 +70,12 @@ class LongGrid(Strict):
         if self.max_s < self.first_s:
             raise ValueError(f"long_grid.max_s={self.max_s} < long_grid.first_s={self.first_s}; "
                              "the longest stage must be at least the first")
+        if self.far_after_s is not None and self.anchor != "trip":
+            raise ValueError(f"long_grid.far_after_s={self.far_after_s} needs anchor 'trip' (got "
+                             f"{self.anchor!r}); allowed with anchor 'now': far_after_s null")
+        if self.kind == "graded" and self.anchor != "now":
+            raise ValueError(f"long_grid.anchor={self.anchor!r} with kind 'graded': a graded grid is "
+                             "anchored at the end of the short range; allowed anchor: now")
         return self
 
     def durations(self, total_s: int) -> list[int]:
@@ -95,6 +110,10 @@ class MPCConfig(Strict):
     dt1_s: float = Field(gt=0)              # short-range step (paper: 1 s)
     dt2_s: float = Field(gt=0)              # long-range step (paper: 10 s)
     engine_switching: Literal["indicator", "decision"]  # see iptm.control.mpc
+    long_stage_model: Literal["indicator", "hull"] = "indicator"  # engine in the long stages (see
+    # iptm.control.mpc._stage_function): as in the short ones, or the convex hull of off and the OOL
+    hull_long_stages: int | None = Field(default=None, ge=0)  # hull: only the first this many long
+    # stages (None: all of them); the later ones use the short stages' indicator
     integrator: Literal["euler", "rk4"]   # one step per stage, inputs held
     jit: bool                               # compile the NLP functions to C (needs a C compiler)
     long_grid: LongGrid
@@ -117,12 +136,19 @@ class MPCConfig(Strict):
 
     @property
     def preview_dt2_s(self) -> float:
-        """Long-range step of the preview the MPC needs: dt2_s (uniform grid) or 1 s (graded: the
-        MPC merges the 1 s preview into its own stages)."""
-        return self.dt2_s if self.long_grid.kind == "uniform" else 1.0
+        """Long-range step of the preview the MPC needs: dt2_s (uniform grid anchored now) or 1 s
+        (graded, or anchored to trip time: the MPC merges the 1 s preview into its own stages)."""
+        lg = self.long_grid
+        return self.dt2_s if lg.kind == "uniform" and lg.anchor == "now" else 1.0
 
     @model_validator(mode="after")
     def _steps(self):
+        lg = self.long_grid
+        if lg.far_after_s is not None and (lg.far_s % self.dt2_s or lg.far_s < self.dt2_s):
+            raise ValueError(f"long_grid.far_s={lg.far_s} must be a whole multiple of dt2_s={self.dt2_s}")
+        if self.long_stage_model == "hull" and self.engine_switching != "indicator":
+            raise ValueError(f"long_stage_model='hull' needs engine_switching='indicator' (got "
+                             f"{self.engine_switching!r}); allowed with 'decision': long_stage_model='indicator'")
         if self.dt1_s != 1.0:
             raise ValueError(f"dt1_s={self.dt1_s}: the MPC runs at the plant's 1 s step; only 1.0 allowed")
         if abs(self.dt2_s / self.dt1_s - round(self.dt2_s / self.dt1_s)) > 1e-9 or self.dt2_s < self.dt1_s:
