@@ -78,28 +78,30 @@ case_free_claims: [R11, R12, R13]
 # claim id -> analysis of why a faithful implementation misses the band. Measured on the paper
 # config (traffic=plymouth, sweep=paper, seed 0), 2026-12-15, after issues 10-14 (winter plant with
 # heater core, EHR and cold-oil alpha; warm-up baseline; PM-peak corridor with two-way timing and
-# leader-aware eco plans; DP optimum and A-ECMS; compiled MPC). Every number is in
+# leader-aware eco plans; DP optimum and A-ECMS; compiled MPC with the trip-anchored long horizon
+# and its hull engine model near). Every number is in
 # results/tables/{claims,summary,optimum_gap,eco_comparison,eco_following_egos,mpc_spread}.csv
 # after `snakemake -j2 all` (mpc_spread.csv: `snakemake -j1 spread`). Nothing was tuned toward the
 # bands; these stay visible in claims.csv with verdict `miss`. Every pair is compared on raw fuel
 # (all 16 runs end within +-1 % SOC); corrected values in brackets.
 known_misses:
   R1: >-
-    B saves 7.71 / 11.55 % (6.97 / 10.43 %) in bins 7 / 8 instead of 1-6 %. Against the DP optimum of
-    the same trips (optimum_gap.csv, raw) the baseline A is 10.8 / 14.4 % above it and B 2.3 / 1.2 %;
+    B saves 8.89 / 11.91 % (7.86 / 10.67 %) in bins 7 / 8 instead of 1-6 %. Against the DP optimum of
+    the same trips (optimum_gap.csv, raw) the baseline A is 10.8 / 14.4 % above it and B 1.0 / 0.8 %;
     A-ECMS, non-predictive with the same thermal rule, is 14.1 / 18.7 % above it. The rule runs hold
     T_cl at 49.4-52.7 C (summary.csv t_cl_min_c / t_cl_max_c) with the engine on 52 / 54 % of the
     trip, because the paper's thermal rule (T_cl <= 50 C starts the warm-up mode) keeps firing at
     -7 C with the cabin heated; the DP lets T_cl fall to 47.9 / 46.5 C with the engine on 28 / 27 %,
-    B to 48.7 / 45.3 C. So the baseline pays for holding the coolant at 50 C, which the heater core
-    (52.3 W/K x (T_cl + 7 C), capped at the cabin's 3.49 kW) drains; the paper's baseline was within
-    about 3 % of its MPC, ours is not.
+    B to 47.9 / 45.4 C with 30 / 27 %. So the baseline pays for holding the coolant at 50 C, which the
+    heater core (52.3 W/K x (T_cl + 7 C), capped at the cabin's 3.49 kW) drains; the paper's baseline
+    was within about 3 % of its MPC, ours is not.
   R2: >-
-    Bin 8: C saves 7.54 % vs B's 11.55 % (9.27 vs 10.43 %), 4.0 (1.2) points apart against the band's
-    0.7. C ends at SOC 0.6037 and B at 0.5961: both within +-1 %, so the pair is compared on raw fuel,
-    which charges that 1.3 % SOC difference (about 2.6 g) to C. On corrected fuel the estimated
-    long-range preview puts C 1.55 % above the DP optimum and B 0.25 % (optimum_gap.csv); in bin 7,
-    C 2.0 % and B 1.3 %. The bin-7 half of the band (C saves less than B: 7.31 vs 7.71 %) holds.
+    Bin 8: C saves 10.83 % vs B's 11.91 % (9.62 vs 10.67 %), 1.1 points apart against the band's 0.7;
+    both end at SOC 0.596. On corrected fuel the estimated long-range preview puts C 1.15 % above the
+    DP optimum and B at it (-0.02 %, optimum_gap.csv). The bin-8 forecast ends the normal trip late:
+    the predicted trip end is 121 s after the true one (median over the trip's solves, mpc_t_end_pred_s
+    of the run's trajectory), 64 s in bin 7. The bin-7 half of the band (C saves less than B: 7.77
+    vs 8.89 %) holds.
   R3: >-
     Eco-driving (rule-based) costs 7.69 / 7.50 % (6.50 / 7.65 %) instead of saving 5-15 %. The eco
     egos drive their plans (SUMO held the command below in 0.44 / 0.45 % of steps,
@@ -112,24 +114,17 @@ known_misses:
     The slow eco trips come from the leader-aware planner (issue 11), which keeps a time gap to the
     V2V-predicted leader and then misses greens behind slower vehicles: an open planner weakness.
   R4: >-
-    III saves 18.99 / 23.10 % over II (mean 21.04 %, raw) instead of 1-5 %: II is the baseline on the
-    long eco trips (R3), 25.6 / 32.5 % above the DP optimum of those trips, III 1.7 / 1.9 %
-    (optimum_gap.csv).
+    III saves 19.71 / 24.58 % over II (mean 22.14 %, raw) instead of 1-5 %: II is the baseline on the
+    long eco trips (R3), 25.6 / 32.5 % above the DP optimum of those trips, III 0.8 / -0.05 %
+    (optimum_gap.csv, raw, H_r 5).
   R5: >-
-    IV uses more fuel than III in both bins, as the paper says (+0.21 / +2.50 %; corrected +0.37 /
-    +1.41 %), but the penalty is larger in bin 8, against the paper. Bin 8's IV ends at SOC 0.5990,
-    III at 0.5966: the raw basis charges IV about 0.8 g of that. The exact preview of the eco cases is
-    the eco plan, which misses the driven trace by 1.25 / 0.95 m/s RMS at 5 s ahead and 3.18 / 2.71
-    m/s at 20 s (eco_following_egos.csv), so "exact" is not exact. Bin 7's penalty (0.18 g) is below
-    the closed loop's spread over solvers and initialisations that issue 12 measured before the
-    final merge (0.30-2.31 g over FATROP/IPOPT x warm/cold, 12 cases; `snakemake -j1 spread`
-    re-measures it as results/tables/mpc_spread.csv; not re-run on this state).
-  R8: >-
-    |IV - III| grows from H_r 5 to 20 s (bin 7 0.18 -> 0.94 g, bin 8 1.88 -> 2.27 g, raw). With H_r 20
-    the "exact" short range of the eco cases is 20 s of the eco plan, which misses the driven trace
-    by 3.18 / 2.71 m/s RMS at 20 s ahead (up to 15.1 / 10.7 m/s, eco_following_egos.csv): a longer
-    "exact" range feeds III more wrong preview. In bin 7, III at H_r 20 is further from the DP than
-    at H_r 5 (1.33 vs 0.79 % corrected) while IV comes closer (0.21 vs 1.16 %), optimum_gap.csv.
+    IV uses more fuel than III in both bins, as the paper says (+1.07 / +3.06 %; corrected +1.07 /
+    +2.83 %), but the penalty is larger in bin 8, against the paper. The bin-8 forecast puts the eco
+    trip's end 81 s after the true end (median over the trip's solves, mpc_t_end_pred_s of
+    bin8-eco-mpc-estimated-hr5's trajectory; bin 7's: 1 s), so IV plans a longer trip than it drives
+    and charges for it. The paper's bins 7 / 8 penalties (+1.5 / +0.3 %) come from VISSIM's traffic and
+    its CV data; ours from SUMO's corridor (issue 11), whose bin-8 arrivals at the first signal are not
+    the paper's.
 
 # (b) regression against our own committed reference (tests/reference/*.csv), per column:
 # relative tolerance on |ours - reference| / |reference|, plus an absolute floor
