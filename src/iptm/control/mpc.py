@@ -1,7 +1,9 @@
 """Multi-horizon economic MPC for the power split (paper section 4, Eq. 7-12; SPEC section 6).
 
-Problem solved every second (stages k = 0..N-1: ``n_short`` stages of 1 s, then stages of
-``dt2_s`` to the predicted trip end, from :class:`iptm.forecast.preview.Preview`)::
+Problem solved every second (stages k = 0..N-1: ``n_short`` stages of 1 s, then long stages to
+the predicted trip end, from :class:`iptm.forecast.preview.Preview`: of ``dt2_s`` after the short
+range (the paper), or with ``long_grid.anchor = trip`` ending at multiples of ``dt2_s`` of trip
+time, and of ``far_s`` beyond ``far_after_s``; see ``_long_stages``)::
 
     min  sum_k dt_k m_fuel(P_eng,k, T_cl,k)  +  L1 penalties on the slacks  (+ 1e-5 g/kW^2 P_bat^2)
     s.t. x_{k+1} = RK4_{dt_k}(x_k, P_bat,k)         x = (SOC, T_cl, T_cat)
@@ -17,7 +19,9 @@ Engine on/off inside the NLP (the "documented method"): the engine is on with th
 The engine *delivers* ``on * P_eng``; the battery supplies the rest (so below the threshold the
 battery covers the whole demand, exactly what the plant does), fuel is ``on * alpha(T_cl) *
 f_OOL(P_eng)`` (idle fuel included in f_OOL, so the idle-fuel jump becomes a smooth step), and the
-catalyst follows ``on * (engine-on Eq. 6) + (1 - on) * (engine-off Eq. 6)``. The remaining kinks
+catalyst follows ``on * (engine-on Eq. 6) + (1 - on) * (engine-off Eq. 6)``. In the first
+``hull_long_stages`` long stages, ``long_stage_model = hull`` replaces the indicator by the stage's
+mean engine power on the convex hull of engine-off and the OOL (``_stage_function``). The remaining kinks
 (OOL tables, alpha clip, heater and thermostat switches) use the models' ``smooth`` variants. The
 first stage's battery power goes to the plant as ``Command(p_bat_w=...)``; the plant applies the
 true switching (engine on iff the engine's share is at least ``P_on``) and all limits.
