@@ -102,7 +102,8 @@ def test_segments_of_short_hull_and_indicator_stages():
     (["mpc.long_grid.anchor=now", "mpc.long_grid.far_after_s=60"], "far_after_s=60 needs anchor 'trip'"),
     (["mpc.long_grid.far_s=15"], "far_s=15 must be a whole multiple of dt2_s"),
     (["mpc.engine_switching=decision", "mpc.long_stage_model=hull"], "long_stage_model='hull' needs"),
-    (["mpc.long_grid.kind=graded", "mpc.long_grid.far_after_s=null"], "anchor='trip' with kind 'graded'"),
+    (["mpc.long_grid.kind=graded"], "kind='graded' with anchor='trip', far_after_s=60.*anchor=now and "
+                                    "long_grid.far_after_s=null"),
 ])
 def test_bad_grid_and_model_settings_are_named(ov, match):
     with pytest.raises((ConfigError, ValueError), match=match):

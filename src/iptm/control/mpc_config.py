@@ -70,12 +70,13 @@ class LongGrid(Strict):
         if self.max_s < self.first_s:
             raise ValueError(f"long_grid.max_s={self.max_s} < long_grid.first_s={self.first_s}; "
                              "the longest stage must be at least the first")
+        if self.kind == "graded" and (self.anchor != "now" or self.far_after_s is not None):
+            raise ValueError(f"long_grid.kind='graded' with anchor={self.anchor!r}, far_after_s={self.far_after_s}: "
+                             "a graded grid is anchored at the end of the short range; allowed: "
+                             "long_grid.anchor=now and long_grid.far_after_s=null")
         if self.far_after_s is not None and self.anchor != "trip":
             raise ValueError(f"long_grid.far_after_s={self.far_after_s} needs anchor 'trip' (got "
                              f"{self.anchor!r}); allowed with anchor 'now': far_after_s null")
-        if self.kind == "graded" and self.anchor != "now":
-            raise ValueError(f"long_grid.anchor={self.anchor!r} with kind 'graded': a graded grid is "
-                             "anchored at the end of the short range; allowed anchor: now")
         return self
 
     def durations(self, total_s: int) -> list[int]:
