@@ -644,7 +644,10 @@ class MPCController:
         self.stats.iterations.append(iters)
         self._progress(k)
         info = {"solve_ms": solve_ms, "solve_cpu_ms": cpu_ms, "solver_status": status, "mpc_iter": iters,
-                "mpc_n_long": pv.n_long, "mpc_t_end_pred_s": pv.t_end_pred_s, "mpc_retry": retried}
+                # long stages of this solve's NLP (the preview's own n_long counts 1 s steps when
+                # the MPC merges a 1 s preview into its grid)
+                "mpc_n_long": int(np.count_nonzero(sp[self.cfg.h_r:, 3])),
+                "mpc_t_end_pred_s": pv.t_end_pred_s, "mpc_retry": retried}
         if success:
             sol = self._store(nlp, res, w, sp, state.t_s)
             slack = self._plan_violation(sol, self._last_levels)
