@@ -467,7 +467,7 @@ class MPCController:
         if (lg.kind == "uniform" and lg.anchor == "now") or len(dt) == 0:
             return dt, pt, vv
         if lg.kind == "graded":
-            durations = lg.durations(len(dt))
+            e = np.concatenate([[0], np.cumsum(lg.durations(len(dt)))])
         else:   # boundaries at multiples of dt2_s of trip time (sample k + n_s starts the first
             # stage), beyond far_after_s at multiples of far_s: a stage's boundaries never move
             d2, t0 = int(round(self.cfg.dt2_s)), pv.k + n_s
@@ -477,8 +477,7 @@ class MPCController:
                 step = d2 if far_from is None or t < far_from else lg.far_s
                 t = min((t // step + 1) * step, t0 + len(dt))
                 edges.append(t)
-            durations = [int(d) for d in np.diff(edges)]
-        e = np.concatenate([[0], np.cumsum(durations)])
+            e = np.asarray(edges) - t0
         cp = np.concatenate([[0.0], np.cumsum(pt * dt)])
         cv = np.concatenate([[0.0], np.cumsum(vv * dt)])
         d = np.diff(e).astype(float)
