@@ -39,7 +39,9 @@ from iptm.sim.run import RunSpec, execute_run
 from iptm.vehicle import models as m
 
 # the ideal closed loop: the whole-trip NLP at 1 s re-solved every second
-IDEAL = ["mpc.long_grid.kind=uniform", "mpc.dt2_s=1", "mpc.capacities=trip", "mpc.compile.mode=off",
+# (1 s stages to the trip end: no coarser far stages, the short stages' engine model in every stage)
+IDEAL = ["mpc.long_grid.kind=uniform", "mpc.dt2_s=1", "mpc.long_grid.far_after_s=null",
+         "mpc.long_stage_model=indicator", "mpc.capacities=trip", "mpc.compile.mode=off",
          "mpc.departure_solve=true"]
 
 

@@ -15,7 +15,7 @@ long_stage_model: hull        # engine in the long (dt2_s) stages: indicator (as
 hull_long_stages: 6           # hull: the first this many long stages only (null: all). All: the
                               # far plan counts on cheap engine work "later" and, with a forecast
                               # that ends the trip late, drains the battery (bin8 estimated +6..+10 %
-                              # over the DP); 6 (= far_after_s / dt2_s): +1.1..+2.2 %
+                              # over the DP); 6 (= far_after_s / dt2_s): bin 8 estimated +1.1..+2.2 %
 integrator: euler
 jit: false               # compile the NLP to C with the system compiler (faster solves, slower build)
 long_grid:               # long-horizon stages after the H_r short ones (see MPCConfig.LongGrid)
