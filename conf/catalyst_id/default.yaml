@@ -12,6 +12,16 @@ fit:
                           # says what looks wrong, e.g. time in ks or T_cat in kelvin)
     dt_min_s: 0.01        # median sampling step: vehicle loggers record at 1-100 Hz (CAN, OBD)...
     dt_max_s: 10.0        # ... a coarser log cannot resolve Eq. 6's ~60 s time constant (Appendix a1)
+    # the engine's and the vehicle's limits (Toyota Prius Gen3 / 2ZR-FXE specifications; set your
+    # vehicle's): a value beyond them is a unit mistake (km/h or mph, rpm, ...) or a wrong column
+    v_max_mps: 50.0       # top speed 180 km/h; a log in km/h or mph exceeds it on any highway
+    omega_max_radps: 545.0  # rated speed 5200 rpm (73 kW at 5200 rpm) = 544.5 rad/s, which the
+                            # hybrid control does not exceed; a log in rpm runs to thousands
+    omega_on_median_min_radps: 52.0  # half the 1000 rpm warm idle (conf/vehicle/prius_gen3.yaml):
+                            # an engine that runs mostly below it is logged in rev/s (Hz), not rad/s
+    tau_min_nm: -50.0     # motored friction torque of a 1.8 L engine, ~20 N m (fmep 1.5 bar, Heywood
+                          # ch. 13), with margin
+    tau_max_nm: 160.0     # peak torque 142 N m, +~10 % for the error of a logged torque estimate
     t_cat_min_c: -50.0    # coldest ambient a vehicle is certified for is about -40 C
     t_cat_max_c: 1100.0   # TWC substrate limit (cordierite washcoat ageing above ~1000-1100 C)
     t_amb_min_c: -50.0

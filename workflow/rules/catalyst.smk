@@ -71,6 +71,7 @@ rule catalyst_validate:
         predictions=f"{RES}/catalyst_id/predictions.parquet",
     params:
         metrics=CAT_ID["metrics"],
+        checks=CAT_ID["fit"]["checks"],
         names=CAT_ORDER,
         roles=[CAT_DRIVES[n]["role"] for n in CAT_ORDER],
     log:

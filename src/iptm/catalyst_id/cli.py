@@ -72,7 +72,8 @@ def main(argv: list[str] | None = None) -> int:
 
             table, pred = run_validate(args.params, args.drives, ["validate"] * len(args.drives),
                                        cat.metrics, args.table, args.predictions, args.label,
-                                       subplots=[chr(ord("a") + i) for i in range(len(args.drives))])
+                                       subplots=[chr(ord("a") + i) for i in range(len(args.drives))],
+                                       checks=cat.fit.checks)
             if args.figure:
                 from iptm.report.catalyst_figures import save_identification_validation_figure
 

@@ -42,9 +42,15 @@ class Bounds(Strict):
 
 
 class DriveChecks(Strict):
-    """Plausibility of logged drives and of the fit: the tool says what looks wrong (units)."""
+    """Plausibility of logged drives and of the fit: every column against its unit and the
+    engine's limits; the tool says what looks wrong (a unit, by name)."""
     dt_min_s: float = Field(gt=0)        # median sampling step allowed
     dt_max_s: float = Field(gt=0)
+    v_max_mps: float = Field(gt=0)       # vehicle speed: 0..v_max
+    omega_max_radps: float = Field(gt=0)  # engine speed: 0..omega_max (the engine's speed limit)
+    omega_on_median_min_radps: float = Field(ge=0)  # median engine speed while engine_on = 1
+    tau_min_nm: float                    # engine brake torque: tau_min..tau_max
+    tau_max_nm: float
     t_cat_min_c: float
     t_cat_max_c: float
     t_amb_min_c: float
@@ -54,7 +60,8 @@ class DriveChecks(Strict):
 
     @model_validator(mode="after")
     def _order(self):
-        for lo, hi in (("dt_min_s", "dt_max_s"), ("t_cat_min_c", "t_cat_max_c"), ("t_amb_min_c", "t_amb_max_c")):
+        for lo, hi in (("dt_min_s", "dt_max_s"), ("t_cat_min_c", "t_cat_max_c"), ("t_amb_min_c", "t_amb_max_c"),
+                       ("tau_min_nm", "tau_max_nm"), ("omega_on_median_min_radps", "omega_max_radps")):
             if not getattr(self, lo) < getattr(self, hi):
                 raise ValueError(f"{lo}={getattr(self, lo)} must be below {hi}={getattr(self, hi)}")
         return self

@@ -90,22 +90,48 @@ def check_drive(df: pd.DataFrame, name: str = "drive") -> pd.DataFrame:
     return out
 
 
+# column -> unit, the checks' (lo, hi) keys (None: no bound on that side) and what a value above
+# / below the allowed range most likely is (the unit mistakes a logger makes)
+_RANGES = {
+    "v_mps": ("m/s", (None, "v_max_mps"), "km/h? divide by 3.6; mph? multiply by 0.447", ""),
+    "omega_radps": ("rad/s", (None, "omega_max_radps"), "rpm? multiply by 2 pi / 60 = 0.1047", ""),
+    "tau_nm": ("N m", ("tau_min_nm", "tau_max_nm"),
+               "not the engine's brake torque in N m (the wheels' or a motor-generator's?)",
+               "not the engine's brake torque in N m (the wheels' or a motor-generator's?)"),
+    "t_amb_c": ("C", ("t_amb_min_c", "t_amb_max_c"), "kelvin? subtract 273.15", "kelvin? subtract 273.15"),
+    "t_cat_c": ("C", ("t_cat_min_c", "t_cat_max_c"), "kelvin? subtract 273.15", ""),
+}
+
+
 def check_plausible(d: pd.DataFrame, name: str, checks) -> None:
-    """Units and ranges a logged drive must have (``checks``: the config's DriveChecks); the
-    message says what looks wrong."""
+    """Units and ranges a logged drive must have (``checks``: the config's DriveChecks): the
+    sampling step, every column within its unit's range and the engine's limits, the engine's
+    speed while it runs. The first problem found stops with a message naming the column, its
+    values, what is allowed (and the config key) and the unit it looks like."""
     dt = float(np.median(np.diff(d["t_s"].to_numpy(float))))
     if not checks.dt_min_s <= dt <= checks.dt_max_s:
         hint = ("t_s looks like it is not in seconds (kiloseconds?)" if dt < checks.dt_min_s
                 else "t_s looks like it is not in seconds (milliseconds?), or the log is too coarse")
         raise DriveError(f"{name}: median sampling step {dt:.6g} s outside the allowed "
                          f"{checks.dt_min_s}..{checks.dt_max_s} s: {hint}")
-    for col, lo, hi in (("t_cat_c", checks.t_cat_min_c, checks.t_cat_max_c),
-                        ("t_amb_c", checks.t_amb_min_c, checks.t_amb_max_c)):
+    for col, (unit, (lo_key, hi_key), hint_hi, hint_lo) in _RANGES.items():
+        lo = 0.0 if lo_key is None else float(getattr(checks, lo_key))
+        hi = float(getattr(checks, hi_key))
         a, b = float(d[col].min()), float(d[col].max())
         if a < lo or b > hi:
-            hint = " (kelvin? subtract 273.15)" if a > 200 else ""
-            raise DriveError(f"{name}: column {col!r} spans {a:.1f}..{b:.1f} C, outside the allowed "
-                             f"{lo}..{hi} C{hint}")
+            # temperatures: kelvin shows as a shift up, even when only the low end is out
+            hint = hint_hi if b > hi or (unit == "C" and a > 200) else hint_lo
+            keys = "/".join(f"catalyst_id.fit.checks.{k}" for k in (lo_key, hi_key) if k)
+            raise DriveError(f"{name}: column {col!r} spans {a:.1f}..{b:.1f} {unit}, outside the allowed "
+                             f"{lo:g}..{hi:g} {unit} ({keys})" + (f": {hint}" if hint else ""))
+    on = d["engine_on"].to_numpy() > 0.5
+    if on.any():
+        med = float(np.median(d["omega_radps"].to_numpy(float)[on]))
+        if med < checks.omega_on_median_min_radps:
+            raise DriveError(f"{name}: column 'omega_radps' has a median of {med:.1f} rad/s while engine_on = 1, "
+                             f"below the allowed {checks.omega_on_median_min_radps:g} rad/s "
+                             "(catalyst_id.fit.checks.omega_on_median_min_radps): rev/s (Hz)? multiply by "
+                             "2 pi; or engine_on is not the engine's state")
 
 
 def read_drive(path: str | Path, checks=None) -> pd.DataFrame:

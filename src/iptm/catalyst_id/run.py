@@ -9,7 +9,7 @@ from typing import Any, Mapping, Sequence
 import pandas as pd
 from pydantic import ValidationError
 
-from iptm.catalyst_id.config import PARAM_NAMES, DriveSpec, FitConfig, MetricsConfig, StandinModel
+from iptm.catalyst_id.config import PARAM_NAMES, DriveChecks, DriveSpec, FitConfig, MetricsConfig, StandinModel
 from iptm.catalyst_id.identify import DriveError, identify, load_params, read_drive, vector_from_catalyst, write_params
 from iptm.catalyst_id.standin import STANDIN_LABEL, make_drive
 from iptm.catalyst_id.validate import validation_table
@@ -94,12 +94,14 @@ def run_validate(params_path: str | Path, drive_paths: Sequence[str | Path], rol
                  out_predictions: str | Path | None = None, data_label: str = "",
                  names: Sequence[str] | None = None,
                  subplots: Sequence[str] | None = None,
-                 paper_reference: bool = False) -> tuple[pd.DataFrame, pd.DataFrame]:
+                 paper_reference: bool = False,
+                 checks: DriveChecks | None = None) -> tuple[pd.DataFrame, pd.DataFrame]:
     """Predict each drive from its initial T_cat with the parameter file; write the Table 1 CSV
-    (and the predictions parquet)."""
+    (and the predictions parquet). ``checks`` (the fit's DriveChecks): the drives' units and ranges
+    are checked as for identification."""
     names = list(names) if names is not None else [_name(p) for p in drive_paths]
     theta = vector_from_catalyst(load_params(params_path))
-    drives = [read_drive(p) for p in drive_paths]
+    drives = [read_drive(p, checks) for p in drive_paths]
     table, pred = validation_table(theta, drives, names, roles, metrics, data_label, subplots,
                                    paper_reference)
     atomic_write_text(table.to_csv(index=False, float_format="%.6g"), out_table)
