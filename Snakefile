@@ -43,6 +43,9 @@ module_code = lambda *modules: wf.module_deps(*modules, workflow_dir=BASE)  # no
 slices = lambda *groups: wf.slices(CFG, *groups)  # noqa: E731
 
 
+report: "workflow/report/workflow.rst"  # front page of `snakemake --report` (workflow/rules/report_html.smk)
+
+
 onstart:
     clean_stale_tmp(RES)  # half-written .tmp files of a killed run (writes are atomic)
 
@@ -92,3 +95,7 @@ rule all:
         rules.tolerance_check.output,
         rules.optimum_gap.output.csv,
         STATS_TARGETS,
+        REPORT_CONTENTS,  # the HTML report's pages
+
+
+include: "workflow/rules/report_html.smk"  # after `all`: it reports every figure and table of `all`

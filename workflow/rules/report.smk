@@ -8,6 +8,7 @@ FIG_HR = SWEEP_HR[0]  # the per-case figures show the sweep's shortest horizon (
 # per-bin figures draw the bin's representative ego (REP, traffic.smk) at the base conditions
 TRAJ_FIGS = [f"{RES}/figures/trajectories_bin{b}_scenario{s}.{ext}"
              for b in SWEEP_BINS for s in ("I", "II") for ext in ("png", "pdf")]
+REPORT_CONTENTS = f"{RES}/report/contents.csv"  # written by report_html.smk's rule report_pages
 PAPER_FIGS = [f"{RES}/figures/{n}.{ext}" for n in ("fuel_summary", "engine_on_ratio", "horizon_comparison")
               for ext in ("png", "pdf")]
 
@@ -94,6 +95,7 @@ rule check:
 rule paper_figures:
     input:
         summary=rules.summary_table.output.csv,
+        tolerances=TOLERANCES,  # the fuel basis the claims use (scoring)
         code=script_code("../scripts/report_paper_figures.py"),
     output:
         PAPER_FIGS,

@@ -15,6 +15,7 @@ rule stats_savings:
     """Per-ego savings; their mean and CI per bin and overall beside the paper's values; figure."""
     input:
         summary=rules.summary_table.output.csv,
+        tolerances=TOLERANCES,  # the fuel basis of a pair (scoring), as the claims compare
         code=script_code("../scripts/stats_savings.py"),
     output:
         **STATS_OUT,
@@ -35,6 +36,7 @@ rule conditions_savings:
     """Savings per condition (ambient, warm / cold start) and bin; figure of savings vs ambient."""
     input:
         summary=rules.summary_table.output.csv,
+        tolerances=TOLERANCES,
         code=script_code("../scripts/conditions_savings.py"),
     output:
         **COND_OUT,

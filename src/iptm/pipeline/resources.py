@@ -21,13 +21,15 @@ import pandas as pd
 
 # benchmark path (relative to RES/benchmarks, without .tsv) -> rule
 PATTERNS: list[tuple[str, str]] = [
+    (r"^runs/.+-(dp|ecms)$", "optimum_run"),
+    (r"^runs/.+-(fatrop|ipopt)(warm|cold)$", "spread_run"),
     (r"^runs/.+$", "run"),
     (r"^catalyst_id/standin_.+$", "catalyst_standin_drive"),
     (r"^catalyst_id/identify$", "catalyst_identify"),
     (r"^catalyst_id/validate$", "catalyst_validate"),
     (r"^catalyst_id/figure$", "catalyst_figure"),
     (r"^eco_compare_run_.+$", "eco_compare_run"),
-    (r"^eco_ego_bin\d+$", "eco_ego"),
+    (r"^eco_ego_.+$", "eco_ego"),
     (r"^trajectory_figure_bin\d+_.+$", "trajectory_figure"),
     (r"^(\w+)$", r"\1"),  # every other rule: benchmark named after the rule
 ]

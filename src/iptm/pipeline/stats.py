@@ -3,7 +3,9 @@
 From summary.csv (one row per run) and the config's sweep:
 
 - :func:`trip_savings`: one row per (saving, ego trip, condition tag, H_r) with the saving in %,
-  ``1 - fuel_corr(case) / fuel_corr(ref)``, on the ego's own trip (both runs on the same trip);
+  ``1 - fuel(case) / fuel(ref)``, on the ego's own trip (both runs on the same trip), on the pair's
+  fuel basis as the claims compare (raw fuel when both runs end within the SOC tolerance of
+  conf/tolerances.yaml ``scoring``, else SOC-corrected; column ``basis``);
 - :func:`savings_stats`: per saving and H_r, per bin and over all trips ("all"): n, mean, sample
   std and the two-sided confidence interval of the mean (:func:`mean_ci`), beside the paper's
   two-vehicle values (conf/stats);
@@ -27,11 +29,12 @@ from scipy import stats as sps
 
 from iptm.config.schema import Strict, validate_group
 from iptm.pipeline.sweep import case_run, condition_tags, conditions_for, horizons, sweep_trips
+from iptm.pipeline.tables import BASIS_COLUMN, fuel_basis
 
-TRIP_COLUMNS = ["saving", "case", "ref", "h_r", "tag", "bin", "trip", "saving_pct"]
+TRIP_COLUMNS = ["saving", "case", "ref", "h_r", "tag", "bin", "trip", "saving_pct", "basis"]
 STATS_COLUMNS = ["saving", "h_r", "scope", "n", "mean_pct", "std_pct", "ci_lo_pct", "ci_hi_pct",
-                 "level", "method", "paper_pct"]
-COND_COLUMNS = ["saving", "h_r", "tag", "t_amb_c", "start", "heating", "bin", "n", "saving_pct"]
+                 "level", "method", "paper_pct", "basis"]
+COND_COLUMNS = ["saving", "h_r", "tag", "t_amb_c", "start", "heating", "bin", "n", "saving_pct", "basis"]
 
 
 class PaperValue(Strict):
@@ -102,11 +105,12 @@ def _pair_horizons(cfg: Mapping[str, Any], s: Saving) -> list[int]:
     return horizons(cfg)
 
 
-def trip_savings(summary: pd.DataFrame, cfg: Mapping[str, Any]) -> pd.DataFrame:
-    """One row per saving, ego trip, condition and H_r whose two runs are in ``summary``."""
+def trip_savings(summary: pd.DataFrame, cfg: Mapping[str, Any], soc_tol: float = 0.01) -> pd.DataFrame:
+    """One row per saving, ego trip, condition and H_r whose two runs are in ``summary``, on the
+    pair's fuel basis (``soc_tol``: conf/tolerances.yaml scoring.raw_fuel_soc_end_rel)."""
     scfg: StatsConfig = validate_group("stats", cfg["stats"])
     cases = validate_group("case", cfg["case"]).cases
-    fuel = summary.set_index("run_id")["fuel_corr_g"].astype(float)
+    runs = summary.set_index("run_id")
     bins = set(validate_group("sweep", cfg["sweep"]).bins)
     trips = [t for t in sweep_trips(cfg) if t.bin in bins]
     rows = []
@@ -120,11 +124,19 @@ def trip_savings(summary: pd.DataFrame, cfg: Mapping[str, Any]) -> pd.DataFrame:
                 for t in trips:
                     a = case_run(cfg, s.case, t.label, max(h, 1), tag).run_id
                     r = case_run(cfg, s.ref, t.label, max(h, 1), tag).run_id
-                    if a in fuel.index and r in fuel.index:
+                    if a in runs.index and r in runs.index:
+                        basis = fuel_basis(runs, (a, r), soc_tol)
+                        fa, fr = (float(runs.loc[x, BASIS_COLUMN[basis]]) for x in (a, r))
                         rows.append({"saving": s.name, "case": s.case, "ref": s.ref, "h_r": h,
                                      "tag": tag or "", "bin": t.bin, "trip": t.label,
-                                     "saving_pct": 100.0 * (1.0 - fuel[a] / fuel[r])})
+                                     "saving_pct": 100.0 * (1.0 - fa / fr), "basis": basis})
     return pd.DataFrame(rows, columns=TRIP_COLUMNS)
+
+
+def basis_text(bases: pd.Series) -> str:
+    """The fuel basis of a group of ego savings: raw, corrected, or raw with k of n corrected."""
+    k, n = int((bases == "corrected").sum()), len(bases)
+    return "raw" if k == 0 else "corrected" if k == n else f"raw, {k} of {n} corrected"
 
 
 def savings_stats(trip_df: pd.DataFrame, cfg: Mapping[str, Any]) -> pd.DataFrame:
@@ -144,7 +156,8 @@ def savings_stats(trip_df: pd.DataFrame, cfg: Mapping[str, Any]) -> pd.DataFrame
             rows.append({"saving": name, "h_r": int(h), "scope": scope, "n": int(gs["saving_pct"].notna().sum()),
                          "mean_pct": m, "std_pct": sd, "ci_lo_pct": lo, "ci_hi_pct": hi,
                          "level": scfg.level, "method": scfg.method,
-                         "paper_pct": float("nan") if p is None else float(p)})
+                         "paper_pct": float("nan") if p is None else float(p),
+                         "basis": basis_text(gs["basis"])})
     return pd.DataFrame(rows, columns=STATS_COLUMNS)
 
 
@@ -165,6 +178,7 @@ def conditions_table(trip_df: pd.DataFrame, cfg: Mapping[str, Any]) -> pd.DataFr
     for (name, h, tag, b), g in trip_df.groupby(["saving", "h_r", "tag", "bin"], sort=False):
         t_amb, start, heating = meta.get(tag, (float("nan"), "", False))
         rows.append({"saving": name, "h_r": int(h), "tag": tag or "base", "t_amb_c": t_amb, "start": start,
-                     "heating": heating, "bin": int(b), "n": len(g), "saving_pct": float(g["saving_pct"].mean())})
+                     "heating": heating, "bin": int(b), "n": len(g), "saving_pct": float(g["saving_pct"].mean()),
+                     "basis": basis_text(g["basis"])})
     out = pd.DataFrame(rows, columns=COND_COLUMNS)
     return out.sort_values(["saving", "h_r", "start", "t_amb_c", "bin"], kind="stable").reset_index(drop=True)

@@ -60,6 +60,31 @@ def summary_table(summary_files: Iterable[str | Path]) -> pd.DataFrame:
 
 # --- claims -----------------------------------------------------------------------------------
 
+def sustains(soc_init: float, soc_end: float, soc_tol: float) -> bool:
+    """A run ends within +-``soc_tol`` (relative) of its SOC_init: its raw fuel is comparable."""
+    return abs(float(soc_end) / float(soc_init) - 1.0) <= soc_tol + 1e-12
+
+
+def fuel_basis(summary: pd.DataFrame, run_ids: Iterable[str], soc_tol: float) -> str:
+    """The fuel basis of comparisons among ``run_ids`` (rows of summary.csv indexed by run id):
+    raw when every run ends within the SOC tolerance, else SOC-corrected (as the claims do)."""
+    rows = summary.loc[list(run_ids)]
+    return RAW if all(sustains(a, b, soc_tol) for a, b in zip(rows.soc_init, rows.soc_end)) else CORR
+
+
+BASIS_COLUMN = {RAW: "fuel_g", CORR: "fuel_corr_g"}
+
+
+def raw_fuel_soc_tol(tolerances: str | Path | Mapping[str, Any]) -> float:
+    """conf/tolerances.yaml ``scoring.raw_fuel_soc_end_rel`` (a path or the loaded mapping)."""
+    if isinstance(tolerances, Mapping):
+        tol: Mapping[str, Any] = tolerances
+    else:
+        import yaml
+
+        tol = yaml.safe_load(Path(tolerances).read_text())
+    return float((tol.get("scoring") or {}).get("raw_fuel_soc_end_rel", 0.01))
+
 class Runs:
     """Look-up of summary rows by case name, bin and H_r, at the base conditions (untagged runs).
 
@@ -109,7 +134,7 @@ class Runs:
 
     def _sustains(self, case: str, trip: str, h_r: int | None) -> bool:
         row = self.df.loc[self.trip_rid(case, trip, h_r)]
-        return abs(float(row.soc_end) / float(row.soc_init) - 1.0) <= self.soc_tol + 1e-12
+        return sustains(row.soc_init, row.soc_end, self.soc_tol)
 
     def _trip_pair(self, case: str, ref: str, trip: str, bin_: int, h_r: int | None):
         outside = [c for c in (case, ref) if not self._sustains(c, trip, h_r)]
@@ -307,8 +332,7 @@ def claims_table(summary: pd.DataFrame, cfg: Mapping[str, Any], tolerances: Mapp
     listed with verdict ``not run``; known misses (tolerances.yaml) get verdict ``miss`` like any
     other miss, and the check (``check``) tells them apart."""
     bins = sorted(int(b) for b in summary["bin"].unique())
-    soc_tol = float((tolerances.get("scoring") or {}).get("raw_fuel_soc_end_rel", 0.01))
-    runs = Runs(summary, cfg, soc_tol)
+    runs = Runs(summary, cfg, raw_fuel_soc_tol(tolerances))
     rows = []
     for cid, spec in tolerances["claims"].items():
         fn = CLAIMS.get(cid)

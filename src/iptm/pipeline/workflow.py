@@ -326,3 +326,25 @@ def snakemake_config(config: Mapping[str, Any], basedir: str | os.PathLike) -> t
         raise ConfigError(f"results_dir = {res!r}: not allowed; allowed: a folder name")
     cfg = load_config(overrides, config_dir=Path(basedir) / "conf", values=values or None, for_sweep=True)
     return cfg, res, overrides
+
+
+# -- the HTML report (workflow/rules/report_html.smk) ---------------------------------------------
+CAPTIONS_DIR = "workflow/report/captions"   # relative to the workflow folder
+
+
+def report_item(path: str, workflow_dir: str | os.PathLike, name: str | None = None):
+    """``path`` flagged for Snakemake's report with the caption, category and labels of its entry
+    in :mod:`iptm.report.contents` (looked up by ``name``, default the file's name: a table's HTML
+    page takes its CSV's entry). No entry, or no caption file: an error naming the file."""
+    from snakemake.io import report
+
+    from iptm.report.contents import caption_file, entry, labels
+
+    key = name or Path(path).name
+    e = entry(key)
+    caption = caption_file(e, Path(workflow_dir) / CAPTIONS_DIR)
+    # captions are resolved against the rule file's folder (workflow/rules)
+    rel = os.path.relpath(caption, Path(workflow_dir) / "workflow" / "rules")
+    return report(path, caption=rel, category=e.category, subcategory=e.subcategory or e.kind + "s",
+                  labels=labels(key))
+

@@ -19,6 +19,16 @@ def _grid(n: int):
     return fig, axes.ravel()
 
 
+def _basis_note(table: pd.DataFrame) -> str:
+    """raw fuel, or which of the table's groups compared SOC-corrected fuel (a run outside the
+    SOC tolerance)."""
+    b = table["basis"] if "basis" in table.columns else pd.Series(dtype=str)
+    mixed = b[b != "raw"]
+    if mixed.empty:
+        return "raw fuel, every pair within the SOC tolerance"
+    return f"SOC-corrected where a run ends outside the SOC tolerance: {len(mixed)} of {len(b)} groups"
+
+
 def savings_ci_figure(stats: pd.DataFrame):
     """One panel per saving: mean and CI per bin and over all trips ("all"), one marker per H_r;
     the paper's values (bins 7 and 8, or its mean over them, drawn at "all") as red stars."""
@@ -48,8 +58,8 @@ def savings_ci_figure(stats: pd.DataFrame):
         ax.legend(fontsize=6)
     level = float(stats["level"].iloc[0]) if len(stats) else 0.95
     method = str(stats["method"].iloc[0]) if len(stats) else "t"
-    fig.suptitle(f"Fuel saving (SOC-corrected) per bin: mean and {100 * level:.0f} % CI ({method}-interval) "
-                 "over the bin's egos", fontsize=9)
+    fig.suptitle(f"Fuel saving per bin: mean and {100 * level:.0f} % CI ({method}-interval) over the bin's egos; "
+                 f"each ego's pair on the claims' basis ({_basis_note(stats)})", fontsize=9)
     fig.tight_layout()
     return fig
 
@@ -75,6 +85,7 @@ def conditions_figure(table: pd.DataFrame):
         ax.set_title(f"saving {name}" + ("" if hs == [0] else f" (H_r = {', '.join(str(h) for h in hs if h)} s)"),
                      fontsize=9)
         ax.legend(fontsize=6)
-    fig.suptitle("Fuel saving (SOC-corrected) vs ambient; cold: T_cl0 = T_cat0 = ambient", fontsize=9)
+    fig.suptitle(f"Fuel saving vs ambient; cold: T_cl0 = T_cat0 = ambient; fuel basis: {_basis_note(table)}",
+                 fontsize=9)
     fig.tight_layout()
     return fig
