@@ -96,6 +96,7 @@ rule all:
         rules.optimum_gap.output.csv,
         STATS_TARGETS,
         REPORT_CONTENTS,  # the HTML report's pages
+        README_RESULTS,   # the README's result blocks (iptm.report.readme)
 
 
 include: "workflow/rules/report_html.smk"  # after `all`: it reports every figure and table of `all`

@@ -135,3 +135,9 @@ regression:
     engine_on_ratio: {rel: 0.0, abs: 0.01}
     soc_end: {rel: 0.0, abs: 0.002}
     t_cat_mean_c: {rel: 0.0, abs: 1.0}   # time-mean T_cat (t_cat_min_c equals T_cat0 in every paper run)
+
+# README check (iptm.report.readme, the tolerance check of the default config): the README's
+# generated result blocks must equal this run's, text exactly and every number within
+# abs + rel x |value|; the last digit of a rounded number may move between a compiled and an
+# interpreted NLP's solution (same solution to solver tolerance), nothing else.
+readme_numbers: {rel: 0.002, abs: 0.02}

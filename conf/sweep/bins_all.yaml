@@ -6,5 +6,9 @@
 name: bins_all
 bins: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10]
 ego_energy_quantiles: [0.1, 0.3, 0.5, 0.7, 0.9]
+# DP optimum and A-ECMS (the gap to the optimum, optimum_gap.csv) on each bin's representative ego
+# (q50) only: 20 DP + 20 A-ECMS runs instead of 100 + 100 (a DP costs about an MPC run of CPU); the
+# savings statistics read the closed-loop runs only. `sweep.optimum=all` for every ego.
+optimum: representative
 runs:
   - {cases: [A, B, C, II, III, IV], h_r: [5, 20]}

@@ -221,3 +221,24 @@ def test_conditions_table_per_ambient_and_start():
     assert b.loc["base", ["t_amb_c", "start"]].tolist() == [-7.0, "warm"]
     assert b.loc["cold_p10", "saving_pct"] == pytest.approx(6.0) and b.loc["warm_p10", "saving_pct"] == pytest.approx(1.0)
     assert (b.h_r == 5).all() and (b.n == 1).all()
+
+
+def test_optimum_only_on_the_representative_egos_where_asked():
+    """bins_all asks for the DP and A-ECMS on each bin's representative (q50) ego only: 10 bins x
+    (normal, eco) = 20 trips; `sweep.optimum=all` gives every ego's 100; the paper sweep's single
+    ego per bin is its representative either way."""
+    from iptm.pipeline.workflow import optimum_trips
+    from iptm.pipeline.sweep import sweep_trips
+    from iptm.traffic.ego import representative
+
+    def trips(over):
+        cfg = load_config(over)
+        return optimum_trips(cfg, expand(cfg), representative(sweep_trips(cfg)))
+
+    rep = trips(["sweep=bins_all"])
+    assert len(rep) == 20 and {t for t, _ in rep} == {f"bin{b}_q50" for b in range(1, 11)}
+    assert {d for _, d in rep} == {"normal", "eco"}
+    assert len(trips(["sweep=bins_all", "sweep.optimum=all"])) == 100
+    assert trips([]) == [(f"bin{b}", d) for b in (7, 8) for d in ("eco", "normal")]
+    with pytest.raises(ConfigError, match="optimum"):
+        load_config(["sweep=bins_all", "sweep.optimum=some"])

@@ -4,7 +4,8 @@
 # initialisations. Needs runs.smk (RUNS) and the traffic/eco stages included before this file.
 # run ids: <trip>-<normal|eco>-dp, <trip>-<normal|eco>-ecms, <mpc run id>-<fatrop|ipopt><warm|cold>
 
-OPT_TRIPS = sorted({(r.trip, r.drive) for r in RUNS})
+OPT_TRIPS = wf.optimum_trips(CFG, RUNS, REP)   # every ego trip, or each bin's representative (sweep.optimum)
+GAP_RUN_IDS = [r.run_id for r in RUNS if (r.trip, r.drive) in set(OPT_TRIPS)]
 DP_RUN_IDS = [f"{t}-{d}-dp" for t, d in OPT_TRIPS]
 ECMS_RUN_IDS = [f"{t}-{d}-ecms" for t, d in OPT_TRIPS]
 MPC_RUN_IDS = [r.run_id for r in RUNS if r.controller == "mpc"]
@@ -42,9 +43,9 @@ rule optimum_gap:
     """Every run's fuel (raw and SOC-corrected) relative to the DP optimum of its trip; figures of
     the gaps and of where along the trip the exact-preview MPC loses against the DP."""
     input:
-        summaries=expand(f"{RES}/runs/{{run_id}}/summary.json", run_id=RUN_IDS + DP_RUN_IDS + ECMS_RUN_IDS),
+        summaries=expand(f"{RES}/runs/{{run_id}}/summary.json", run_id=GAP_RUN_IDS + DP_RUN_IDS + ECMS_RUN_IDS),
         trajectories=expand(f"{RES}/runs/{{run_id}}/trajectory.parquet",
-                            run_id=DP_RUN_IDS + [r for r in MPC_RUN_IDS if "-exact-" in r]),
+                            run_id=DP_RUN_IDS + [r for r in MPC_RUN_IDS if "-exact-" in r and r in GAP_RUN_IDS]),
         code=script_code("../scripts/optimum_gap.py"),
     output:
         csv=f"{RES}/tables/optimum_gap.csv",

@@ -9,6 +9,9 @@ FIG_HR = SWEEP_HR[0]  # the per-case figures show the sweep's shortest horizon (
 TRAJ_FIGS = [f"{RES}/figures/trajectories_bin{b}_scenario{s}.{ext}"
              for b in SWEEP_BINS for s in ("I", "II") for ext in ("png", "pdf")]
 REPORT_CONTENTS = f"{RES}/report/contents.csv"  # written by report_html.smk's rule report_pages
+README_RESULTS = f"{RES}/README_results.md"      # the README's result blocks (report_html.smk)
+# the default config's check compares README.md's generated blocks with this run's (iptm.report.readme)
+README_CHECK = wf.is_default_config(config, OVERRIDES)
 PAPER_FIGS = [f"{RES}/figures/{n}.{ext}" for n in ("fuel_summary", "engine_on_ratio", "horizon_comparison")
               for ext in ("png", "pdf")]
 
@@ -61,6 +64,7 @@ rule tolerance_check:
         # the reference is an input when it exists (editing it reruns the check); when one
         # appears or disappears the input set changes, which reruns the check as well
         reference=[REFERENCE] if Path(BASE, REFERENCE).is_file() else [],
+        readme=["README.md", README_RESULTS] if README_CHECK else [],
         code=script_code("../scripts/report_check.py"),
     output:
         csv=f"{RES}/tables/verdicts.csv",

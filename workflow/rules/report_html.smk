@@ -45,3 +45,28 @@ rule report_pages:
         mem_mb=1000,
     script:
         "../scripts/report_pages.py"
+
+
+rule readme_results:
+    """RES/README_results.md: the README's result blocks from this run's tables
+    (`python -m iptm.report.readme write` copies them into README.md; the default config's
+    tolerance check compares them)."""
+    input:
+        claims=rules.claims_table.output.csv,
+        gap=rules.optimum_gap.output.csv,
+        calibration=rules.plant_calibration.output.table,
+        tolerances=TOLERANCES,
+        stats=[STATS_OUT["stats"]] if STATS_ON else [],
+        conditions=[COND_OUT["table"]] if CONDITIONS_ON else [],
+        code=script_code("../scripts/readme_results.py"),
+    output:
+        md=README_RESULTS,
+    log:
+        f"{RES}/logs/readme_results.log",
+    benchmark:
+        f"{RES}/benchmarks/readme_results.tsv"
+    resources:
+        runtime=2,
+        mem_mb=500,
+    script:
+        "../scripts/readme_results.py"

@@ -57,12 +57,16 @@ class ConditionVariant(Strict):
 class SweepConfig(Strict):
     """A sweep: bins x the ego trips of each bin (conf/ego; ``ego_energy_quantiles`` gives several
     egos per bin) x blocks of cases and horizons x conditions (empty: the conditions group only;
-    otherwise each variant, a variant equal to the conditions group running untagged)."""
+    otherwise each variant, a variant equal to the conditions group running untagged); the DP and
+    A-ECMS references on every ego trip or on each bin's representative ego (``optimum``)."""
     name: str
     bins: list[int] = Field(min_length=1)
     runs: list[SweepBlock] = Field(min_length=1)
     ego_energy_quantiles: list[float] = Field(default_factory=list)
     conditions: list[ConditionVariant] = Field(default_factory=list)
+    # which ego trips get the DP optimum and A-ECMS references (optimum_gap): every ego trip of the
+    # sweep, or each bin's representative ego only (the one the per-bin figures draw)
+    optimum: Literal["all", "representative"] = "all"
 
     @model_validator(mode="after")
     def _bins(self):

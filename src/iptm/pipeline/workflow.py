@@ -233,6 +233,18 @@ def run_slices(wildcards, cfg: Mapping[str, Any]) -> dict[str, Any]:
 
 
 
+def optimum_trips(cfg: Mapping[str, Any], runs: Iterable[Any], rep: Mapping[int, str]) -> list[tuple[str, str]]:
+    """(trip, drive) pairs that get a DP optimum and an A-ECMS run: every ego trip of the sweep's
+    runs, or (``sweep.optimum: representative``) only each bin's representative ego's."""
+    from iptm.config import validate_group
+    from iptm.traffic.ego import label_bin
+
+    pairs = {(r.trip, r.drive) for r in runs}
+    if validate_group("sweep", cfg["sweep"]).optimum == "representative":
+        pairs = {(t, d) for t, d in pairs if rep.get(label_bin(t)) == t}
+    return sorted(pairs)
+
+
 def optimum_slices(wildcards, cfg: Mapping[str, Any]) -> dict[str, Any]:
     """The config of a DP or ECMS run (optimum.smk): the plant's groups and the controller's own."""
     from iptm.pipeline.sweep import parse_run_id
@@ -326,6 +338,14 @@ def snakemake_config(config: Mapping[str, Any], basedir: str | os.PathLike) -> t
         raise ConfigError(f"results_dir = {res!r}: not allowed; allowed: a folder name")
     cfg = load_config(overrides, config_dir=Path(basedir) / "conf", values=values or None, for_sweep=True)
     return cfg, res, overrides
+
+
+def is_default_config(config: Mapping[str, Any], overrides: list[str]) -> bool:
+    """The run uses the config the README documents (no overrides, no conf/ group values from a
+    --configfile, the default seed; any results_dir): its README blocks are checked."""
+    from iptm.config import GROUP_SCHEMAS
+
+    return not overrides and not any(k in GROUP_SCHEMAS for k in config) and "seed" not in config
 
 
 # -- the HTML report (workflow/rules/report_html.smk) ---------------------------------------------
