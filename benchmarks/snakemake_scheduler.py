@@ -8,8 +8,9 @@ one job per ego (the counterfactual), then per ego ``--per-ego`` jobs (its close
 A-ECMS runs) and a final table over all of them; every job sleeps ``--job-s`` seconds and uses no
 CPU, so the wall time above the ideal (the jobs' sleep packed onto ``--jobs`` slots) is Snakemake's:
 scheduling, DAG updates, spawning the job. Printed per scheduler: wall, ideal, overhead per job,
-and the CPU time of the Snakemake process itself (``getrusage`` of a wrapper, its children
-excluded). The scheduler is chosen with ``--scheduler`` (Snakemake's default is ``ilp``).
+the CPU time of the Snakemake process itself (``getrusage`` of a wrapper) and of its children (the
+jobs' shells, and with ``ilp`` the CBC solver PuLP runs as a subprocess for every selection). The
+scheduler is chosen with ``--scheduler`` (Snakemake's default is ``ilp``).
 
 Timing figures depend on the machine's load: the load average is printed with them.
 """
@@ -56,7 +57,8 @@ import atexit, json, resource, sys
 out = sys.argv.pop(1)
 def _dump():
     r = resource.getrusage(resource.RUSAGE_SELF)
-    json.dump({"cpu_s": r.ru_utime + r.ru_stime}, open(out, "w"))
+    c = resource.getrusage(resource.RUSAGE_CHILDREN)
+    json.dump({"cpu_s": r.ru_utime + r.ru_stime, "children_cpu_s": c.ru_utime + c.ru_stime}, open(out, "w"))
 atexit.register(_dump)
 from snakemake.cli import main
 sys.argv[0] = "snakemake"
@@ -73,7 +75,8 @@ def run(workdir: Path, scheduler: str, jobs: int) -> dict:
     wall = time.time() - t0
     if proc.returncode != 0:
         raise SystemExit(f"snakemake ({scheduler}) failed:\n{proc.stderr[-3000:]}")
-    return {"scheduler": scheduler, "wall_s": wall, "smk_cpu_s": json.loads(usage.read_text())["cpu_s"],
+    u = json.loads(usage.read_text())
+    return {"scheduler": scheduler, "wall_s": wall, "smk_cpu_s": u["cpu_s"], "children_cpu_s": u["children_cpu_s"],
             "load": (load0 + os.getloadavg()[0]) / 2}
 
 
@@ -96,7 +99,8 @@ def main(argv: list[str] | None = None) -> int:
         over = (r["wall_s"] - ideal) * a.jobs / n
         print(f"{sched:>7}: wall {r['wall_s']:.0f} s, overhead {over:.2f} s per job-slot, Snakemake's own CPU "
               f"{r['smk_cpu_s']:.0f} s ({r['smk_cpu_s'] / n:.2f} s per job, {100 * r['smk_cpu_s'] / r['wall_s']:.0f} % "
-              f"of a core); load {r['load']:.1f}")
+              f"of a core), its children's (the jobs' shells; the ILP solver, CBC, runs as a child too) "
+              f"{r['children_cpu_s']:.0f} s; load {r['load']:.1f}")
     return 0
 
 

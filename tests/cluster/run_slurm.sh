@@ -1,16 +1,18 @@
 #!/usr/bin/env bash
-# A real SLURM cluster test on this machine (issue 13): install Debian's slurm-wlm and munge, start
-# munged, slurmctld and slurmd as a one-node cluster from a generated minimal slurm.conf, run the
-# small-config pipeline through workflow/profiles/slurm (snakemake-executor-plugin-slurm, in
-# environment.lock), check that the jobs went through sbatch and that the tables equal a local
-# run's, then stop only the daemons this script started, by their pids.
+# A real SLURM cluster test on this machine: install Debian's slurm-wlm and munge, start munged,
+# slurmctld and slurmd as a one-node cluster from a generated minimal slurm.conf, then, as a new
+# user would, clone the committed checkout (HEAD of this repository) into WORKDIR, install it
+# (tools/install.sh, its own .venv), run the small-config pipeline through workflow/profiles/slurm
+# (snakemake-executor-plugin-slurm, in environment.lock), check that the jobs went through sbatch
+# and that the tables equal a local run's, then stop only the daemons this script started, by pid.
 #
-#   bash tests/cluster/run_slurm.sh [WORKDIR]      (as root; WORKDIR default /tmp/iptm_slurm)
+#   nice -n 10 bash tests/cluster/run_slurm.sh [WORKDIR]   (as root; WORKDIR default /tmp/iptm_slurm)
 #   LOCAL_RESULTS=<results of a local small run> bash tests/cluster/run_slurm.sh   (no local rerun)
 #
-# Needs: ./.venv (bash tools/install.sh). Everything talks over 127.0.0.1 only. No accounting
-# daemon: job status comes from squeue (slurm-status-command: squeue, MinJobAge long enough).
-# Prints a summary (jobs submitted, wall time, equality) and exits non-zero on any failure.
+# Uncommitted changes are not in the clone: commit first. Everything talks over 127.0.0.1 only.
+# No accounting daemon: job status comes from squeue (slurm-status-command: squeue, MinJobAge
+# long enough). Prints a summary (install time, jobs submitted, wall time, equality) and exits
+# non-zero on any failure.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 REPO=$PWD
@@ -93,10 +95,16 @@ done
 [ "$state" = "idle" ] || { echo "node did not come up (state '$state')"; tail -20 "$WORK/log/"*.log; exit 1; }
 echo "one-node cluster up: $(sinfo -h -o '%P %D %c CPUs %m MB %T')"
 
-# the workflow in its own copy (own .snakemake), results relative to it
-rm -rf "$WORK/iptm" && mkdir -p "$WORK/iptm/tests"
-cp -a Snakefile conf workflow src "$WORK/iptm/" && cp -a tests/reference "$WORK/iptm/tests/"
-SMK=$REPO/.venv/bin/snakemake
+# a fresh clone of the committed HEAD, installed into its own .venv as the README says
+SHA=$(git -C "$REPO" rev-parse HEAD)
+rm -rf "$WORK/iptm"
+git clone -q --no-hardlinks "$REPO" "$WORK/iptm" && git -C "$WORK/iptm" checkout -q --detach "$SHA"
+t0=$(date +%s)
+(cd "$WORK/iptm" && bash tools/install.sh) >"$WORK/install.log" 2>&1 || { tail -30 "$WORK/install.log"; exit 1; }
+install_s=$(( $(date +%s) - t0 ))
+echo "fresh clone of $SHA installed in ${install_s} s"
+SMK=$WORK/iptm/.venv/bin/snakemake
+PY=$WORK/iptm/.venv/bin/python
 OV='overrides=["traffic=small"]'
 cd "$WORK/iptm"
 start=$(date +%s)
@@ -114,10 +122,12 @@ squeue -h | wc -l | xargs echo "jobs still queued:"
 # must agree (timing columns aside)
 LOCAL=${LOCAL_RESULTS:-$WORK/iptm/results_local}
 if [ -z "${LOCAL_RESULTS:-}" ]; then
+  lstart=$(date +%s)
   "$SMK" -j2 all --config results_dir=results_local "$OV" >"$WORK/snakemake_local.log" 2>&1 \
     || { tail -60 "$WORK/snakemake_local.log"; exit 1; }
+  echo "local run (-j2): wall $(( $(date +%s) - lstart )) s"
 fi
-"$REPO/.venv/bin/python" - "$WORK/iptm/results_slurm" "$LOCAL" <<'EOF'
+"$PY" - "$WORK/iptm/results_slurm" "$LOCAL" <<'EOF'
 import sys
 from pathlib import Path
 
@@ -128,7 +138,8 @@ from iptm.pipeline.tables import TIMING_COLUMNS
 # columns and rows that measure the machine (solve and wall times, the R12 solve-time claim)
 SKIP = {*TIMING_COLUMNS, "sim_wall_s", "plan_wall_s"}
 a, b = map(Path, sys.argv[1:3])
-for t in ("summary.csv", "claims.csv", "verdicts.csv", "eco_comparison.csv", "catalyst_validation.csv"):
+for t in ("summary.csv", "claims.csv", "verdicts.csv", "eco_comparison.csv", "catalyst_validation.csv",
+          "optimum_gap.csv", "plant_calibration.csv"):
     x, y = (pd.read_csv(r / "tables" / t) for r in (a, b))
     key = next((k for k in ("claim", "item") if k in x.columns), None)
     if key:
@@ -138,4 +149,4 @@ for t in ("summary.csv", "claims.csv", "verdicts.csv", "eco_comparison.csv", "ca
     print(f"equal: tables/{t} ({len(x)} rows)")
 EOF
 [ "$n_sbatch" -gt 0 ] || { echo "no job went through sbatch"; exit 1; }
-echo "SLURM cluster test passed: $n_sbatch sbatch jobs, ${wall} s, tables equal to the local run"
+echo "SLURM cluster test passed: commit $SHA, install ${install_s} s, $n_sbatch sbatch jobs for $n_jobs jobs, wall ${wall} s, tables equal to the local run (load at the end: $(cut -d' ' -f1-3 /proc/loadavg))"

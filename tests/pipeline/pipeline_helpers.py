@@ -18,7 +18,7 @@ SNAKEMAKE = Path(sys.executable).parent / "snakemake"
 RESULTS = "results_small"  # relative to the checkout
 SMALL = ("traffic=small",)
 # what a checkout holds that the workflow reads
-CHECKOUT_PARTS = ("Snakefile", "conf", "workflow", "src", "tests/reference")
+CHECKOUT_PARTS = ("Snakefile", "conf", "workflow", "src", "tests/reference", "profiles")
 
 
 def copy_checkout(dest: Path) -> Path:

@@ -1,5 +1,12 @@
-# Local runs: snakemake --profile workflow/profiles/default all
+# Every local run: Snakemake reads this profile by itself (through the symlink profiles ->
+# workflow/profiles at the top of the checkout, where it looks for profiles/default), unless
+# --workflow-profile none is given. Command-line flags (-j1) override it.
 cores: 2
 rerun-incomplete: true      # after a hard kill, half-done jobs are redone, not trusted
 keep-going: false
 printshellcmds: true
+# Snakemake's default job selection solves an ILP (PuLP/CBC) every time a job finishes, over all
+# ready jobs; with the hundreds of ready runs of a sweep the greedy selection starts the next job
+# sooner (benchmarks/snakemake_scheduler.py, 752 one-second jobs at -j2: wall 522 s greedy vs
+# 663-700 s ilp, same CPU). This workflow has no temp() files for the ILP to weigh.
+scheduler: greedy

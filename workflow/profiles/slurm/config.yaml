@@ -7,6 +7,7 @@ executor: slurm
 jobs: 64
 rerun-incomplete: true
 latency-wait: 60
+scheduler: greedy                  # as workflow/profiles/default: no ILP over hundreds of ready jobs
 # sacct needs SLURM's accounting daemon; where there is none: --slurm-status-command squeue
 default-resources:
   slurm_partition: "standard"      # set to your partition
