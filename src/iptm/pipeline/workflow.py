@@ -241,7 +241,7 @@ def optimum_trips(cfg: Mapping[str, Any], runs: Iterable[Any], rep: Mapping[int,
 
     pairs = {(r.trip, r.drive) for r in runs}
     if validate_group("sweep", cfg["sweep"]).optimum == "representative":
-        pairs = {(t, d) for t, d in pairs if rep.get(label_bin(t)) == t}
+        pairs = {(t, d) for t, d in pairs if rep.get(label_bin(t) or 0) == t}
     return sorted(pairs)
 
 
