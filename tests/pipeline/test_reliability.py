@@ -49,7 +49,7 @@ def test_moved_checkout_reruns_nothing(checkout):
     assert planned_jobs(out.stdout) == {} and "Nothing to be done" in out.stdout + out.stderr
 
 
-def test_reference_change_reruns_the_check_only(checkout):
+def test_reference_change_reruns_the_check_and_its_report_pages(checkout):
     ref = checkout / "tests" / "reference" / "summary_small_paper.csv"
     df = pd.read_csv(ref)
     df["fuel_corr_g"] *= 1.5
@@ -61,12 +61,12 @@ def test_reference_change_reruns_the_check_only(checkout):
 
     assert regression_fails() == set()
     with changed(ref, text=df.to_csv(index=False)):
-        assert dry(checkout) == {"tolerance_check": 1, "all": 1}
+        assert dry(checkout) == {"tolerance_check": 1, "report_pages": 1, "all": 1}
         smk(checkout, "tolerance_check")  # the verdicts now fail every run's regression
         assert regression_fails() == {f"{r}:fuel_corr_g" for r in df.run_id}
     ref.touch()  # the reference restored as `git checkout` would (new mtime): the verdicts are stale
-    assert dry(checkout) == {"tolerance_check": 1, "all": 1}
-    smk(checkout, "tolerance_check")
+    assert dry(checkout) == {"tolerance_check": 1, "report_pages": 1, "all": 1}
+    smk(checkout, "tolerance_check", "report_pages")
     assert regression_fails() == set() and dry(checkout) == {}
 
 
@@ -83,7 +83,7 @@ def test_vehicle_change_reruns_what_uses_the_vehicle(checkout):
         "traffic_egos": 1, "eco_ego": 2, "traffic_figures": 1, "eco_figures": 1, "eco_following": 1,
         "eco_table": 1, "run": 16, "optimum_run": 8, "optimum_gap": 1, "summary_table": 1,
         "claims_table": 1, "tolerance_check": 1, "paper_figures": 1, "trajectory_figure": 4,
-        "preview_figure": 1, "figure_index": 1, "all": 1,
+        "preview_figure": 1, "figure_index": 1, "report_pages": 1, "readme_results": 1, "all": 1,
     }
 
 
@@ -94,7 +94,7 @@ def test_module_change_reruns_the_rules_that_import_it(checkout):
     # an edit (Snakemake >= 9.18 compares input checksums: a bare touch is not a change)
     with changed(mod, text=mod.read_text() + "\n# an edit\n"):
         assert dry(checkout) == {"cycle_figure": 1, "trajectory_figure": 4, "preview_figure": 1,
-                                 "figure_index": 1, "all": 1}
+                                 "figure_index": 1, "report_pages": 1, "all": 1}
     assert dry(checkout) == {}
 
 
