@@ -11,9 +11,11 @@ from __future__ import annotations
 
 import html
 import math
+import numbers
 from collections import Counter
 from typing import Any, Iterable, Mapping, Sequence
 
+import numpy as np
 import pandas as pd
 
 _STYLE = """
@@ -44,9 +46,12 @@ def fmt(x: Any) -> str:
     """A cell: floats to 4 significant digits (thousands without exponent), text as is."""
     if x is None or (isinstance(x, float) and math.isnan(x)):
         return ""
-    if isinstance(x, bool):
-        return str(x)
-    if isinstance(x, float):
+    if isinstance(x, (bool, np.bool_)):
+        return str(bool(x))
+    if isinstance(x, numbers.Integral):
+        return str(int(x))
+    if isinstance(x, numbers.Real):
+        x = float(x)
         if x != 0 and abs(x) >= 1e4:
             return f"{x:,.0f}"
         if float(x).is_integer() and abs(x) < 1e4:
@@ -72,7 +77,7 @@ def _cell(col: str, x: Any) -> str:
     text = html.escape(fmt(x))
     if col in VERDICT_COLUMNS:
         return f'<td class="{verdict_class(fmt(x))}">{text}</td>'
-    is_num = isinstance(x, (int, float)) and not isinstance(x, bool)
+    is_num = isinstance(x, numbers.Real) and not isinstance(x, bool) and fmt(x) != ""
     return f'<td class="{"num" if is_num else "text"}">{text}</td>'
 
 
