@@ -43,9 +43,6 @@ module_code = lambda *modules: wf.module_deps(*modules, workflow_dir=BASE)  # no
 slices = lambda *groups: wf.slices(CFG, *groups)  # noqa: E731
 
 
-report: "workflow/report/workflow.rst"  # front page of `snakemake --report` (workflow/rules/report_html.smk)
-
-
 onstart:
     clean_stale_tmp(RES)  # half-written .tmp files of a killed run (writes are atomic)
 
@@ -100,3 +97,6 @@ rule all:
 
 
 include: "workflow/rules/report_html.smk"  # after `all`: it reports every figure and table of `all`
+
+
+report: "workflow/report/workflow.rst"  # front page of `snakemake --report` (report_html.smk)
