@@ -10,3 +10,9 @@ printshellcmds: true
 # sooner (benchmarks/snakemake_scheduler.py, 752 one-second jobs at -j2: wall 522 s greedy vs
 # 663-700 s ilp, same CPU). This workflow has no temp() files for the ILP to weigh.
 scheduler: greedy
+# While jobs wait for a free slot, Snakemake re-runs its job selection every timespan of this rate
+# limit (default 100/1s), re-reading the sizes of every ready job's inputs: with hundreds of ready
+# runs that costs a tenth of a core and more. Every 10 s (a job that finishes starts the next one
+# at once anyway): benchmarks/snakemake_scheduler.py --timespans default 100/10s, Snakemake's own
+# CPU 13 -> 6 s on 69 jobs, same wall. Snakemake waits up to the timespan before it exits.
+max-jobs-per-timespan: 100/10s

@@ -8,6 +8,7 @@ jobs: 64
 rerun-incomplete: true
 latency-wait: 60
 scheduler: greedy                  # as workflow/profiles/default: no ILP over hundreds of ready jobs
+max-jobs-per-timespan: 100/10s     # as workflow/profiles/default: re-select every 10 s, not every 1 s
 # sacct needs SLURM's accounting daemon; where there is none: --slurm-status-command squeue
 default-resources:
   slurm_partition: "standard"      # set to your partition
