@@ -7,12 +7,17 @@ gradient-based optimisation in the MPC.
 """
 from __future__ import annotations
 
+import bisect
+import math
 from typing import Any, Sequence
 
 import casadi as ca
 import numpy as np
 
 _CASADI_TYPES = (ca.SX, ca.MX, ca.DM)
+# Python and numpy scalars take plain-Python fast paths (same values, no array machinery): the
+# plant evaluates every model on scalars several times per step.
+_SCALARS = (float, int, np.floating)
 
 
 def is_symbolic(x: Any) -> bool:
@@ -20,14 +25,20 @@ def is_symbolic(x: Any) -> bool:
 
 
 def sqrt(x):
+    if isinstance(x, _SCALARS):
+        return math.sqrt(x) if x >= 0 else math.nan
     return ca.sqrt(x) if is_symbolic(x) else np.sqrt(x)
 
 
 def exp(x):
+    if isinstance(x, _SCALARS):
+        return math.exp(x) if x < 709.0 else math.inf
     return ca.exp(x) if is_symbolic(x) else np.exp(x)
 
 
 def log(x):
+    if isinstance(x, _SCALARS):
+        return math.log(x) if x > 0 else (-math.inf if x == 0 else math.nan)
     return ca.log(x) if is_symbolic(x) else np.log(x)
 
 
@@ -42,6 +53,8 @@ def relu(x, smooth: float | None = None):
     """max(x, 0); smooth: eps * log(1 + exp(x / eps)) (error <= eps*ln2 at x = 0)."""
     if smooth:
         return smooth * log1p_exp(x / smooth)
+    if isinstance(x, _SCALARS):
+        return x if not x < 0 else 0.0     # NaN passes through, as np.maximum does
     return ca.fmax(x, 0) if is_symbolic(x) else np.maximum(x, 0.0)
 
 
@@ -77,6 +90,10 @@ def piecewise_linear(x, xs: Sequence[float], ys: Sequence[float], smooth: float 
 
 def _interp_extrapolate(x, xs, ys):
     """Numeric fast path of piecewise_linear (same values): np.interp with linear extrapolation."""
+    if isinstance(x, _SCALARS):
+        i = min(max(bisect.bisect_right(xs, x) - 1, 0), len(xs) - 2)
+        x0, x1, y0, y1 = float(xs[i]), float(xs[i + 1]), float(ys[i]), float(ys[i + 1])
+        return y0 + (y1 - y0) / (x1 - x0) * (x - x0)
     xs = np.asarray(xs, float)
     ys = np.asarray(ys, float)
     xa = np.asarray(x, float)
