@@ -2,7 +2,7 @@
 # Override any value from the command line (Hydra syntax), e.g. vehicle.mass_kg=1600 or
 # conditions=cold_start. Every group is validated against its schema (src/iptm/config/schema.py).
 defaults:
-  - vehicle: prius_gen3
+  - vehicle: prius_2016
   - conditions: paper_winter
   - constraints: paper
   - plant: default

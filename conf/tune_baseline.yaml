@@ -8,6 +8,9 @@ cycles:                       # cycle -> weight of its fuel per km in the object
 ambients:                     # each ambient weighs equally
   winter: {t_amb_c: -7.0, heating: true}    # EPA 20 F cold test (heater and defroster on)
   mild: {t_amb_c: 24.0, heating: false}     # EPA FTP/HWFET test temperature band (20-30 C)
+cold_start:                   # cold starts (T_cl0 = T_cat0 = ambient) of these cycles at each ambient,
+  share: 0.43                 # weighted 0.43 cold / 0.57 warm start as the FTP's bags (40 CFR 600.113)
+  cycles: [udds]
 constraints:
   # SPEC section 6 / the paper: SOC_end within +-1 % of SOC_0 on the corridor trips, which end at
   # speed. A causal controller cannot know when a trip ends, and a final stop returns the car's
@@ -21,14 +24,20 @@ constraints:
   # HWFET: its final stop alone returns about 1.2 % of its fuel energy.
   nec_fuel_energy_rel: 0.01
   nec_cycles: [udds]
+  # ... and the cold-start UDDS at these ambients must end the warm-up mode (issue 19: the baseline
+  # reaches its warm-up exit on the -7 C UDDS). A cold start is not held to charge sustaining: its
+  # warm-up charge is spent after it, as in the FTP's hot-start bags; its fuel is SOC-corrected.
+  warmup_exit_ambients: [winter]
 # Coordinate search: each stage is a full grid over its keys with the other keys at the best
-# feasible point so far (the start point first). Values span what is physical: warm-up loads
-# on the efficient part of the operating line (10-24 kW; conf/vehicle ool_*); coolant exit from just above the paper's 50 C to 65 C (the cold-fuel
-# penalty alpha vanishes at 60 C, conf/vehicle); catalyst exit light-off + 25 or + 75 C.
+# feasible point so far (the start point first). Values span what is physical: warm-up loads on
+# the efficient part of the operating line (10-24 kW; conf/vehicle ool_*); coolant exit from just
+# above the paper's 50 C to 65 C (the cold-fuel penalty alpha vanishes at 60 C, conf/vehicle); a
+# warm-up charge ceiling 2-10 % SOC above SOC_0 (the MPC's window ends at 0.8); catalyst exit
+# light-off + 25 or + 75 C.
 stages:
   - p_warm_w: [10000.0, 14000.0, 18000.0, 24000.0]
     t_cl_exit_c: [51.0, 52.0, 55.0, 60.0, 65.0]
-    soc_warm_band: [0.002, 0.004, 0.008]
+    soc_warm_rise: [0.02, 0.05, 0.1]
   - k_soc_w: [400000.0, 600000.0, 900000.0]
     p_on_w: [6000.0, 8000.0, 12000.0]
   - p_eng_min_w: [6000.0, 10000.0, 14000.0]

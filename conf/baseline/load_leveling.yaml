@@ -12,8 +12,17 @@ t_cl_on_c: 50.0        # paper: engine forced on if T_cl <= 50 C (from experimen
 t_cat_on_c: 250.0      # paper: ... or T_cat <= 250 C (Shahbakhti et al. 2015): starts warm-up
 t_cl_exit_c: 51.0      # warm-up ends once T_cl >= this ...
 t_cat_exit_c: 275.0    # ... and T_cat >= this (hysteresis above the paper's thresholds)
-p_warm_w: 10000.0     # warm-up engine load on the OOL (tuned over 10-24 kW)
-soc_warm_band: 0.008   # warm-up charge tapers to zero from SOC_0 to SOC_0 + this
+t_cl_cold_start_c: 40.0  # a warm-up that begins below this coolant temperature is a cold start (Gen-3
+                       # warm-up stage S1a starts "when the start coolant temperature is below 40C",
+                       # PriusChat "Gen3 warming up stages")
+p_cat_heat_w: 0.0     # engine load while heating the catalyst (T_cat < t_cat_on_c): zero-load idle, the
+                      # ignition retarded (Gen-3 warm-up stage S1a: "the engine does not have enough
+                      # power to drive Prius or charge battery", PriusChat "Gen3 warming up stages")
+p_warm_w: 10000.0     # warm-up engine load on the OOL once the catalyst is lit
+soc_warm_rise: 0.05    # after a cold start the warm-up load charges the pack up to SOC_0 + this (a
+                       # production hybrid charges within its window while warming up)
+soc_warm_band: 0.005   # ... the charge fading out over this band below that ceiling (no chatter); a
+                       # warm-up on a warm engine charges only up to SOC_0 + this
 # --- tuning result (written by iptm.control.tune_baseline) ---
 # command: python -m iptm.control.tune_baseline --write
 # date: 2026-12-14 23:03 UTC

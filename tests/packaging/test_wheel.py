@@ -28,7 +28,7 @@ def installed(tmp_path_factory) -> Path:
                    check=True, capture_output=True, text=True)
     (wheel,) = (tmp / "dist").glob("iptm-*.whl")
     names = zipfile.ZipFile(wheel).namelist()
-    assert "iptm/conf/config.yaml" in names and "iptm/conf/vehicle/prius_gen3.yaml" in names
+    assert "iptm/conf/config.yaml" in names and "iptm/conf/vehicle/prius_2016.yaml" in names
     subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--target", str(tmp / "site"),
                     str(wheel)], check=True, capture_output=True, text=True)
     return tmp

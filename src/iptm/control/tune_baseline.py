@@ -7,15 +7,19 @@
 Method (conf/tune_baseline.yaml holds every number):
 
 - Runs: each standard cycle (UDDS, HWFET) at each ambient (-7 C with heating, 24 C without), from
-  the initial state of conf/conditions/ (SOC_0, T_cl0, T_cat0) with that ambient. Never a corridor
-  trip: the ego trips are what the baseline is compared on, not what it is fitted to.
+  the initial state of conf/conditions/ (SOC_0, T_cl0, T_cat0) with that ambient, and the
+  ``cold_start`` cycles (UDDS) from a cold start at each ambient (T_cl0 = T_cat0 = ambient). Never
+  a corridor trip: the ego trips are what the baseline is compared on, not what it is fitted to.
 - Objective: SOC-corrected fuel per km (``fuel_corr_g``, iptm.sim.metrics), EPA-weighted over the
-  cycles (55 % city, 45 % highway), averaged over the ambients.
-- Constraint (charge sustaining): |SOC / SOC_0 - 1| <= ``soc_rel_before_final_stop`` at the start
-  of every cycle's final deceleration to rest, and SAE J1711's charge balance (|net battery energy
-  change| <= 1 % of the fuel energy) at the end of the cycles listed (why both:
-  conf/tune_baseline.yaml). An infeasible point is printed but
-  never chosen.
+  cycles (55 % city, 45 % highway), a cold-started cycle weighted with the FTP's 0.43 cold / 0.57
+  warm, averaged over the ambients. With the plant's cold-engine penalty this prices the warm-up:
+  a higher warm-up load leaves the cold region sooner.
+- Constraints: charge sustaining on the warm-start runs, |SOC / SOC_0 - 1| <=
+  ``soc_rel_before_final_stop`` at the start of every cycle's final deceleration to rest, and SAE
+  J1711's charge balance (|net battery energy change| <= 1 % of the fuel energy) at the end of the
+  cycles listed (why both: conf/tune_baseline.yaml); the cold-start UDDS at the
+  ``warmup_exit_ambients`` must leave the warm-up mode. An infeasible point is printed but never
+  chosen.
 - Search: coordinate search over grids (``stages``): a full grid over each stage's keys, the
   others held at the best feasible point so far, starting from conf/baseline/. Deterministic; about
   70 points x 4 runs, a few minutes on one core.
@@ -60,11 +64,20 @@ class TuneConstraints(Strict):
     soc_rel_before_final_stop: float = Field(gt=0, lt=1)
     nec_fuel_energy_rel: float = Field(gt=0, lt=1)
     nec_cycles: list[str]
+    warmup_exit_ambients: list[str] = Field(default_factory=list)
+
+
+class ColdStart(Strict):
+    """Cold-start runs (T_cl0 = T_cat0 = ambient) of ``cycles`` at every ambient, weighted with
+    ``share`` against the same cycle's run from conf/conditions' initial state."""
+    share: float = Field(gt=0, lt=1)
+    cycles: list[str] = Field(min_length=1)
 
 
 class TuneConfig(Strict):
     cycles: dict[str, float] = Field(min_length=1)
     ambients: dict[str, Ambient] = Field(min_length=1)
+    cold_start: ColdStart | None = None
     constraints: TuneConstraints
     stages: list[dict[str, list[float]]] = Field(min_length=1)
 
@@ -78,6 +91,14 @@ class TuneConfig(Strict):
         bad = [c for c in self.constraints.nec_cycles if c not in self.cycles]
         if bad:
             raise ValueError(f"constraints.nec_cycles={bad}: not among cycles {list(self.cycles)}")
+        cold = self.cold_start.cycles if self.cold_start else []
+        if [c for c in cold if c not in self.cycles]:
+            raise ValueError(f"cold_start.cycles={cold}: each must be among cycles {list(self.cycles)}")
+        bad = [a for a in self.constraints.warmup_exit_ambients if a not in self.ambients]
+        if bad or (self.constraints.warmup_exit_ambients and "udds" not in cold):
+            raise ValueError(f"constraints.warmup_exit_ambients={self.constraints.warmup_exit_ambients}: "
+                             f"each must be among ambients {list(self.ambients)}, checked on a cold-start "
+                             "udds (cold_start.cycles)")
         keys = set(RuleBasedParams.model_fields)
         for i, st in enumerate(self.stages):
             for k, vals in st.items():
@@ -98,7 +119,7 @@ def load_tune_config(path: Path = TUNE_FILE) -> TuneConfig:
 @dataclass(frozen=True)
 class RunScore:
     cycle: str
-    ambient: str
+    ambient: str              # "<ambient>" from conf/conditions' initial state, "<ambient>-cold" a cold start
     fuel_g: float
     fuel_corr_g: float
     distance_km: float
@@ -125,36 +146,66 @@ class Tuner:
         self.tune = tune
         self.base = dict(cfg["baseline"])
         self.traces = {c: load_cycle(c).v_mps.to_numpy(float) for c in tune.cycles}
-        self.setups = {}
+        # (ambient, cold start) -> plant setup; the cold start begins with T_cl = T_cat = ambient
+        self.setups: dict[tuple[str, bool], PlantSetup] = {}
         for name, amb in tune.ambients.items():
-            cond = {**dict(cfg["conditions"]), "t_amb_c": amb.t_amb_c, "heating": amb.heating}
-            self.setups[name] = PlantSetup.from_config({**cfg, "conditions": cond})
+            for cold in (False, True) if tune.cold_start else (False,):
+                cond = {**dict(cfg["conditions"]), "t_amb_c": amb.t_amb_c, "heating": amb.heating}
+                if cold:
+                    cond.update(t_cl0_c=amb.t_amb_c, t_cat0_c=amb.t_amb_c)
+                self.setups[(name, cold)] = PlantSetup.from_config({**cfg, "conditions": cond})
         self.evaluations: list[Evaluation] = []
 
     def evaluate(self, params: Mapping[str, float]) -> Evaluation:
+        """Every run: the warm-start ones must be charge sustaining; a cold start is scored on its
+        SOC-corrected fuel (its warm-up charge is spent after it, as in the FTP's hot bags), and
+        at ``warmup_exit_ambients`` its cold-start UDDS must reach the warm-up exit."""
         prm: RuleBasedParams = validate_group("baseline", {**self.base, **params})
         c = self.tune.constraints
+        cold_cycles = self.tune.cold_start.cycles if self.tune.cold_start else []
         runs = []
-        for amb, st in self.setups.items():
+        for (amb, cold), st in self.setups.items():
             for cyc, v in self.traces.items():
+                if cold and cyc not in cold_cycles:
+                    continue
                 ctl = RuleBasedController(prm, st.vehicle, st.conditions.soc0)
                 res = simulate(st.vehicle, v, st.conditions, st.constraints, ctl, st.plant)
                 s, traj = res.summary, res.trajectory
                 soc_rel = s["soc_end"] / s["soc_init"] - 1.0
                 fd_rel = float(traj["soc"].iloc[final_deceleration_start(v)]) / s["soc_init"] - 1.0
                 nec = nec_fuel_energy_rel(st.vehicle, s["soc_init"], s["soc_end"], s["fuel_g"])
-                ok = abs(fd_rel) <= c.soc_rel_before_final_stop + 1e-12
-                if cyc in c.nec_cycles:
-                    ok = ok and abs(nec) <= c.nec_fuel_energy_rel + 1e-12
-                warm = float((traj["mode"].iloc[:-1] == "warmup").mean())
-                runs.append(RunScore(cyc, amb, s["fuel_g"], s["fuel_corr_g"], s["distance_km"], soc_rel,
-                                     fd_rel, nec, s["engine_on_ratio"], warm, ok))
-        w = self.tune.cycles
-        per_amb = [sum(w[r.cycle] * r.fuel_corr_g / r.distance_km for r in runs if r.ambient == a) / sum(w.values())
-                   for a in self.setups]
-        ev = Evaluation(dict(params), tuple(runs), float(sum(per_amb) / len(per_amb)), all(r.ok for r in runs))
+                mode = traj["mode"].iloc[:-1]
+                warm_modes = mode.isin(["warmup", "cat_heating"])
+                if cold:
+                    ok = amb not in c.warmup_exit_ambients or not bool(warm_modes.all())
+                else:
+                    ok = abs(fd_rel) <= c.soc_rel_before_final_stop + 1e-12
+                    if cyc in c.nec_cycles:
+                        ok = ok and abs(nec) <= c.nec_fuel_energy_rel + 1e-12
+                runs.append(RunScore(cyc, f"{amb}-cold" if cold else amb, s["fuel_g"], s["fuel_corr_g"],
+                                     s["distance_km"], soc_rel, fd_rel, nec, s["engine_on_ratio"],
+                                     float(warm_modes.mean()), ok))
+        ev = Evaluation(dict(params), tuple(runs), self.objective(runs), all(r.ok for r in runs))
         self.evaluations.append(ev)
         return ev
+
+    def objective(self, runs: list[RunScore]) -> float:
+        """SOC-corrected g/km, EPA-weighted over the cycles, averaged over the ambients; a cycle
+        with cold starts counts share x cold start + (1 - share) x warm start (40 CFR 600.113's
+        cold/hot weighting)."""
+        w = self.tune.cycles
+        g = {(r.cycle, r.ambient): r.fuel_corr_g / r.distance_km for r in runs}
+        cs = self.tune.cold_start
+        per_amb = []
+        for a in self.tune.ambients:
+            tot = 0.0
+            for cyc, wc in w.items():
+                val = g[(cyc, a)]
+                if cs and cyc in cs.cycles:
+                    val = cs.share * g[(cyc, f"{a}-cold")] + (1.0 - cs.share) * val
+                tot += wc * val
+            per_amb.append(tot / sum(w.values()))
+        return float(sum(per_amb) / len(per_amb))
 
 
 def nec_fuel_energy_rel(vehicle, soc_init: float, soc_end: float, fuel_g: float) -> float:
@@ -196,8 +247,8 @@ def search(tuner: Tuner, out=sys.stdout) -> Evaluation:
     tune = tuner.tune
     tuned_keys = list(dict.fromkeys(k for st in tune.stages for k in st))
     best_params = {k: float(tuner.base[k]) for k in tuned_keys}
-    runs_head = " ".join(f"{r}@{a}" for a in tune.ambients for r in tune.cycles)
     start = tuner.evaluate(best_params)
+    runs_head = " ".join(f"{r.cycle}@{r.ambient}" for r in start.runs)
     print(f"start point (conf/baseline): {_fmt_params(best_params)}", file=out)
     print(f"  objective {start.objective_g_per_km:.3f} g/km, feasible: {start.feasible}", file=out)
     best = start if start.feasible else None
@@ -234,7 +285,7 @@ def search(tuner: Tuner, out=sys.stdout) -> Evaluation:
 
 
 def result_table(ev: Evaluation) -> str:
-    lines = ["| cycle | ambient | fuel g | SOC-corrected g | g/km | SOC/SOC_0 - 1 before final stop | SOC_end/SOC_0 - 1 | J1711 NEC / fuel energy | engine on | warm-up share | charge sustaining |",  # noqa: E501
+    lines = ["| cycle | ambient | fuel g | SOC-corrected g | g/km | SOC/SOC_0 - 1 before final stop | SOC_end/SOC_0 - 1 | J1711 NEC / fuel energy | engine on | warm-up share | constraints met |",  # noqa: E501
              "|---|---|---|---|---|---|---|---|---|---|"]
     for r in ev.runs:
         lines.append(f"| {r.cycle} | {r.ambient} | {r.fuel_g:.1f} | {r.fuel_corr_g:.1f} | "
@@ -243,23 +294,44 @@ def result_table(ev: Evaluation) -> str:
     return "\n".join(lines)
 
 
-def write_back(values: Mapping[str, float], header: list[str], path: Path = BASELINE_FILE) -> None:
-    """Replace the values of ``values``' keys in the baseline yaml (comments kept) and the block
-    between the tuning markers (appended if absent)."""
+def write_values(path: Path, values: Mapping[str, float], header: list[str], group: str,
+                 block: tuple[str, str]) -> None:
+    """Write ``values`` (dotted key paths, e.g. ``engine.alpha.viscosity_exponent``) into the yaml
+    file of a config group, keeping its comments: each key's line (found by its last name, which
+    must occur exactly once in the file) gets the new value; the ``block`` markers enclose
+    ``header`` (as comments), replaced or appended. The result must read back to the values and
+    validate as the group."""
     text = path.read_text()
     for k, v in values.items():
-        pat = re.compile(rf"^({re.escape(k)}:\s*)([^#\n]*?)(\s*#.*)?$", re.M)
-        if not pat.search(text):
-            raise ValueError(f"{path}: no line '{k}: ...' to write the tuned value into")
+        leaf = k.rsplit(".", 1)[-1]
+        pat = re.compile(rf"^(\s*{re.escape(leaf)}:\s*)([^#\n]*?)(\s*#.*)?$", re.M)
+        found = pat.findall(text)
+        if len(found) != 1:
+            raise ValueError(f"{path}: {len(found)} lines '{leaf}: ...' (for {k}); need exactly one to write into")
         text = pat.sub(lambda mt: f"{mt.group(1)}{float(v)!r}{mt.group(3) or ''}", text, count=1)  # noqa: B023 (used at once)
-    begin, end = "# --- tuning result (written by iptm.control.tune_baseline) ---", "# --- end of tuning result ---"
-    block = "\n".join([begin, *(f"# {h}" if h else "#" for h in header), end])
+    begin, end = block
+    body = "\n".join([begin, *(f"# {h}" if h else "#" for h in header), end])
     if begin in text:
-        text = re.sub(re.escape(begin) + r".*?" + re.escape(end), lambda _: block, text, flags=re.S)
+        text = re.sub(re.escape(begin) + r".*?" + re.escape(end), lambda _: body, text, flags=re.S)
     else:
-        text = text.rstrip("\n") + "\n" + block + "\n"
-    validate_group("baseline", yaml.safe_load(text))
+        text = text.rstrip("\n") + "\n" + body + "\n"
+    data = yaml.safe_load(text)
+    for k, v in values.items():
+        node = data
+        for part in k.split("."):
+            node = node[part]
+        if float(node) != float(v):
+            raise ValueError(f"{path}: {k} reads back as {node}, not {v} (the key's line is not under {k})")
+    validate_group(group, data)
     atomic_write_text(text, path)
+
+
+TUNING_BLOCK = ("# --- tuning result (written by iptm.control.tune_baseline) ---", "# --- end of tuning result ---")
+
+
+def write_back(values: Mapping[str, float], header: list[str], path: Path = BASELINE_FILE) -> None:
+    """Write the tuned values and the tuning record into conf/baseline/."""
+    write_values(path, values, header, "baseline", TUNING_BLOCK)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -279,13 +351,14 @@ def main(argv: list[str] | None = None) -> int:
     print(f"objective {best.objective_g_per_km:.3f} g/km (SOC-corrected, EPA 55/45, mean of "
           f"{', '.join(tune.ambients)}); feasible: {best.feasible}")
     print(result_table(best))
-    print(f"\n{len(tuner.evaluations)} evaluations ({len(tuner.evaluations) * len(tune.cycles) * len(tune.ambients)} runs): "  # noqa: E501
+    print(f"\n{len(tuner.evaluations)} evaluations ({len(tuner.evaluations) * len(best.runs)} runs): "
           f"CPU {cpu:.1f} s, wall {wall:.1f} s, load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}")
     if a.write:
         cmd = "python -m iptm.control.tune_baseline --write" + "".join(f" {o}" for o in a.overrides)
         header = [f"command: {cmd}", f"date: {dt.datetime.now(dt.timezone.utc):%Y-%m-%d %H:%M} UTC",
-                  "objective: SOC-corrected fuel per km, EPA 55/45 UDDS/HWFET, mean of -7 C (heating) and 24 C,",
-                  "  subject to charge sustaining (conf/tune_baseline.yaml); coordinate grid search, "
+                  "objective: SOC-corrected fuel per km, EPA 55/45 UDDS/HWFET, UDDS 0.43 cold start / 0.57 warm,",
+                  "  mean of -7 C (heating) and 24 C, subject to charge sustaining and the -7 C warm-up exit",
+                  "  (conf/tune_baseline.yaml); coordinate grid search, "
                   f"{len(tuner.evaluations)} points",
                   f"result: {best.objective_g_per_km:.3f} g/km, feasible: {best.feasible}; values above: "
                   + _fmt_params(best.params)]

@@ -1,23 +1,23 @@
-"""Plant calibration report: the plant and the current rule-based baseline on EPA procedures
-against public data (issue 10). Nothing is fitted here: it runs the procedures and tabulates ours
-next to the public figures (``conf/calibration``), each with its source.
+"""Plant calibration against public test data: the plant and the rule-based baseline run the EPA
+procedures of the chosen vehicle's data set (``conf/calibration``), and every target is tabulated
+ours vs public with its residual. The parameters are fitted to these targets by
+:mod:`iptm.sim.calibrate`; this module only runs the procedures and scores them.
 
-- FTP-75: UDDS bags 1-2 from a cold soak at the test temperature, a 10-minute soak (engine and
-  accessories off, the coolant and catalyst cool by the plant's own engine-off models, integrated
-  with scipy's solve_ivp), then bag 3 (the first 505 s of the UDDS) from the soak's end state. The
-  baseline keeps its SOC target from the start of the test. Fuel per bag is SOC-corrected with the
-  project's method (iptm.sim.metrics.soc_corrected_fuel_g) on each bag; the FTP figure is the
-  0.43/0.57 cold/hot weighting of 40 CFR 600.113.
-- HWFET: a prep run from a soak at the test temperature, then the test from the prep's end state.
-- Public unadjusted FTP and HWFET mpg are the label values inverted through EPA's derived 5-cycle
-  equations; our label-equivalents go the other way through the same equations.
+- FTP-75, hybrid form (SAE J1711, 40 CFR 600.114-08 4-bag): UDDS bags 1-2 from a cold soak at the
+  test temperature, a 10-minute soak (engine and accessories off; the coolant and catalyst cool by
+  the plant's own engine-off models, integrated with scipy's solve_ivp), then the whole UDDS again
+  from the soak's end state as bags 3-4. Composite 1 / (0.43 (F1+F2)/(D1+D2) + 0.57 (F3+F4)/(D3+D4)),
+  raw fuel as EPA's (a hybrid's test is valid when charge balanced: the whole test's J1711 net
+  energy change is in the note). The 20 F test runs with heating on and the 20 F target road load.
+- Bag ratio: fuel of bag 1 over bag 3 (the same 505 s, cold vs hot start), raw as EPA's bags.
+- HWFET and US06: a prep run from a soak at the test temperature, then the test from its end.
 - Warm-up: T_cl along a cold-start UDDS at -7 C with heating, at the configured distances.
 """
 from __future__ import annotations
 
 import logging
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 import pandas as pd
@@ -26,12 +26,12 @@ from scipy.integrate import solve_ivp
 
 from iptm.config.schema import Strict
 from iptm.control.rule_based import RuleBasedController, RuleBasedParams
+from iptm.control.tune_baseline import nec_fuel_energy_rel
 from iptm.sim.cycles import load_cycle
-from iptm.sim.metrics import soc_corrected_fuel_g
 from iptm.sim.params import Conditions, Constraints, PlantSettings
 from iptm.sim.plant import Command, simulate
 from iptm.vehicle import models as m
-from iptm.vehicle.params import VehicleParams
+from iptm.vehicle.params import RoadLoad, VehicleParams
 
 log = logging.getLogger(__name__)
 
@@ -46,9 +46,10 @@ class FtpSettings(Strict):
     soak_s: float = Field(ge=0)
     weight_cold: float = Field(gt=0, lt=1)
     soc0: float = Field(gt=0, lt=1)
+    cold_road_load: RoadLoad          # target road load of the 20 F test
 
 
-class HwfetSettings(Strict):
+class CycleTest(Strict):
     t_c: float = Field(ge=-40, le=50)
     prep: bool
 
@@ -65,29 +66,12 @@ class WarmupSettings(Strict):
         return self
 
 
-class LabelMpg(Strict):
-    city: float = Field(gt=0)
-    highway: float = Field(gt=0)
-    combined: float = Field(gt=0)
-
-
-class Derived5Cycle(Strict):
-    city_a: float = Field(ge=0)
-    city_b: float = Field(gt=0)
-    highway_a: float = Field(ge=0)
-    highway_b: float = Field(gt=0)
-
-
-class ColdWarmFtp(Strict):
-    cold_mpg: list[float] = Field(min_length=1)
-    warm_mpg: list[float] = Field(min_length=1)
-
-    @model_validator(mode="after")
-    def _pairs(self):
-        if len(self.cold_mpg) != len(self.warm_mpg):
-            raise ValueError(f"cold_mpg has {len(self.cold_mpg)} entries, warm_mpg {len(self.warm_mpg)}; "
-                             "they are pairs of the same test vehicle")
-        return self
+class TestRow(Strict):
+    """One row of the EPA test car list: the test, its vehicle and its fuel economy (bags if listed)."""
+    test_number: str
+    vehicle_id: str
+    fe_mpg: float = Field(gt=0)
+    bags_mpg: list[float] = Field(default_factory=list)
 
 
 class EffCurve(Strict):
@@ -105,53 +89,150 @@ class EffCurve(Strict):
 
 
 class PublicData(Strict):
-    label_mpg: LabelMpg
-    derived_5cycle: Derived5Cycle
-    combined_city_share: float = Field(gt=0, lt=1)
-    cold_warm_ftp: ColdWarmFtp
-    warmup_t_cl_c: float
-    warmup_miles: list[float] = Field(min_length=1)
+    source: str                        # the data set (EPA test car list file and rows)
+    ftp_75f: list[TestRow] = Field(min_length=1)
+    ftp_20f: list[TestRow] = Field(min_length=1)
+    hwfet: list[TestRow] = Field(min_length=1)
+    us06: list[TestRow] = Field(min_length=1)
+    warmup_t_cl_c: float               # coolant at or above this ...
+    warmup_miles: float = Field(gt=0, le=7.4)   # ... this far into the cold-start UDDS
+    warmup_source: str
     peak_bte: float = Field(gt=0, lt=1)
     fastsim_prius_eff: EffCurve
     bsfc_points_kw: list[float] = Field(min_length=1)
 
+    @model_validator(mode="after")
+    def _bags(self):
+        for name in ("ftp_75f", "ftp_20f"):
+            for r in getattr(self, name):
+                if len(r.bags_mpg) < 3:
+                    raise ValueError(f"{name} row {r.test_number}: bags_mpg needs bags 1-3, got {r.bags_mpg}")
+        return self
+
+
+TARGETS = ("ftp_75f_mpg", "ftp_20f_mpg", "bag_ratio_75f", "bag_ratio_20f", "hwfet_mpg", "us06_mpg",
+           "warmup_t_cl_c")
+
+
+class Target(Strict):
+    """How a target is scored: ``rel`` |ours/public - 1| <= tol, ``abs`` |ours - public| <= tol,
+    ``min`` ours >= public (tol: the scale of its residual in the fit). ``role``: fitted, held out
+    (predicted, never in the objective) or a check (independent of the fitted parameters)."""
+    role: Literal["fit", "held_out", "check"]
+    kind: Literal["rel", "abs", "min"]
+    tol: float = Field(gt=0)
+
+
+class FitParameter(Strict):
+    """A fitted vehicle key (dotted path), its Gaussian prior and its bounds."""
+    key: str = Field(pattern=r"^[a-z_0-9]+(\.[a-z_0-9]+)+$")
+    prior: float
+    sigma: float = Field(gt=0)
+    lo: float
+    hi: float
+
+    @model_validator(mode="after")
+    def _bounds(self):
+        if not self.lo <= self.prior <= self.hi:
+            raise ValueError(f"{self.key}: prior {self.prior} must lie within [lo, hi] = [{self.lo}, {self.hi}]")
+        return self
+
+
+class FitConfig(Strict):
+    """Settings of iptm.sim.calibrate (its docstring describes the method)."""
+    parameter_list: list[FitParameter] = Field(min_length=1)
+    max_evaluations: int = Field(ge=1, le=5000)
+    initial_step: float = Field(gt=0)          # initial simplex edge, in prior sigmas
+    xatol: float = Field(gt=0)                 # stop: simplex size, in prior sigmas ...
+    fatol: float = Field(gt=0)                 # ... and objective spread
+    significant_digits: int = Field(ge=1, le=10)
+
+    @model_validator(mode="after")
+    def _unique(self):
+        keys = [p.key for p in self.parameter_list]
+        if len(set(keys)) != len(keys):
+            raise ValueError(f"parameter_list: a key appears twice in {keys}")
+        return self
+
+    @property
+    def parameters(self) -> dict[str, FitParameter]:
+        return {p.key: p for p in self.parameter_list}
+
 
 class CalibrationConfig(Strict):
     ftp: FtpSettings
-    hwfet: HwfetSettings
+    hwfet: CycleTest
+    us06: CycleTest
     warmup: WarmupSettings
     fuel_density_kg_per_l: float = Field(gt=0.6, lt=0.9)
     public: PublicData
+    targets: dict[str, Target]
+    fit: FitConfig
+
+    @model_validator(mode="after")
+    def _targets(self):
+        if set(self.targets) != set(TARGETS):
+            raise ValueError(f"targets {sorted(self.targets)}: must be exactly {list(TARGETS)}")
+        if sum(t.role == "held_out" for t in self.targets.values()) < 1:
+            raise ValueError("targets: hold out at least one (role: held_out)")
+        return self
 
 
 # --- EPA arithmetic ---------------------------------------------------------------------------
 
+def gallons(fuel_g: float, density_kg_per_l: float) -> float:
+    return fuel_g * 1e-3 / density_kg_per_l / L_PER_GAL
+
+
 def mpg(fuel_g: float, dist_m: float, density_kg_per_l: float) -> float:
     """Miles per US gallon from fuel mass and distance."""
-    gal = fuel_g * 1e-3 / density_kg_per_l / L_PER_GAL
-    return (dist_m / M_PER_MILE) / gal
+    return (dist_m / M_PER_MILE) / gallons(fuel_g, density_kg_per_l)
 
 
-def label_from_unadjusted(unadj_mpg: float, a: float, b: float) -> float:
-    """EPA derived 5-cycle: 1/label = a + b/unadjusted."""
-    return 1.0 / (a + b / unadj_mpg)
-
-
-def unadjusted_from_label(label_mpg: float, a: float, b: float) -> float:
-    return b / (1.0 / label_mpg - a)
-
-
-def combined_mpg(city: float, highway: float, city_share: float) -> float:
-    return 1.0 / (city_share / city + (1.0 - city_share) / highway)
-
-
-def ftp_weighted_mpg(f1: float, f2: float, f3: float, d1: float, d2: float, d3: float,
-                     density: float, weight_cold: float) -> float:
-    """40 CFR 600.113: FE = 1 / (w (F1+F2)/(D1+D2) + (1-w) (F3+F2)/(D3+D2)), per mile."""
-    gal = lambda f: f * 1e-3 / density / L_PER_GAL  # noqa: E731
-    cold = gal(f1 + f2) / ((d1 + d2) / M_PER_MILE)
-    hot = gal(f3 + f2) / ((d3 + d2) / M_PER_MILE)
+def ftp_weighted_mpg(fuel_g, dist_m, density: float, weight_cold: float) -> float:
+    """40 CFR 600.114 / SAE J1711: 3 bags 1 / (w (F1+F2)/(D1+D2) + (1-w) (F3+F2)/(D3+D2)), 4 bags
+    1 / (w (F1+F2)/(D1+D2) + (1-w) (F3+F4)/(D3+D4)), fuel per mile."""
+    f, d = list(fuel_g), list(dist_m)
+    if len(f) not in (3, 4) or len(d) != len(f):
+        raise ValueError(f"FTP needs 3 or 4 bags of fuel and distance, got {len(f)} and {len(d)}")
+    f4, d4 = (f[3], d[3]) if len(f) == 4 else (f[1], d[1])
+    cold = gallons(f[0] + f[1], density) / ((d[0] + d[1]) / M_PER_MILE)
+    hot = gallons(f[2] + f4, density) / ((d[2] + d4) / M_PER_MILE)
     return 1.0 / (weight_cold * cold + (1.0 - weight_cold) * hot)
+
+
+def bag_ratio_of_row(row: TestRow) -> float:
+    """Bag 1 over bag 3 fuel of an EPA row: the bags cover the same 505 s, so FE3 / FE1."""
+    return row.bags_mpg[2] / row.bags_mpg[0]
+
+
+def public_targets(pub: PublicData) -> dict[str, tuple[float, float, float, str]]:
+    """Target -> (value, low, high, source): the mean over the data set's tests and their range."""
+    def stat(xs, src):
+        return float(np.mean(xs)), float(min(xs)), float(max(xs)), src
+
+    def rows(rs):
+        return ", ".join(f"{r.vehicle_id} {r.test_number}" for r in rs)
+    src = pub.source
+    return {
+        "ftp_75f_mpg": stat([r.fe_mpg for r in pub.ftp_75f], f"{src}: FTP {rows(pub.ftp_75f)}"),
+        "ftp_20f_mpg": stat([r.fe_mpg for r in pub.ftp_20f], f"{src}: Cold CO {rows(pub.ftp_20f)}"),
+        "bag_ratio_75f": stat([bag_ratio_of_row(r) for r in pub.ftp_75f], f"{src}: FE bag 3 / bag 1, {rows(pub.ftp_75f)}"),
+        "bag_ratio_20f": stat([bag_ratio_of_row(r) for r in pub.ftp_20f], f"{src}: FE bag 3 / bag 1, {rows(pub.ftp_20f)}"),
+        "hwfet_mpg": stat([r.fe_mpg for r in pub.hwfet], f"{src}: HWFE {rows(pub.hwfet)}"),
+        "us06_mpg": stat([r.fe_mpg for r in pub.us06], f"{src}: US06 {rows(pub.us06)}"),
+        "warmup_t_cl_c": (pub.warmup_t_cl_c, pub.warmup_t_cl_c, pub.warmup_t_cl_c, pub.warmup_source),
+    }
+
+
+def residual(target: Target, ours: float, public: float) -> float:
+    """Signed residual in the target's own measure: relative (ours/public - 1), absolute, or for a
+    ``min`` target the shortfall below the bound (0 when met)."""
+    if target.kind == "rel":
+        return ours / public - 1.0
+    if target.kind == "abs":
+        return ours - public
+    return min(ours - public, 0.0)
 
 
 # --- runs ---------------------------------------------------------------------------------------
@@ -162,16 +243,13 @@ class Segment:
     name: str
     traj: pd.DataFrame        # rows of this segment incl. its end state row (fuel of that row = 0)
     fuel_g: float
-    fuel_corr_g: float
     dist_m: float
 
 
-def _segment(p: VehicleParams, name: str, traj: pd.DataFrame, dt_s: float) -> Segment:
+def _segment(name: str, traj: pd.DataFrame, dt_s: float) -> Segment:
     t = traj.copy()
     t.iloc[-1, t.columns.get_loc("fuel_gps")] = 0.0          # the end row's fuel is the next step's
-    corr, _ = soc_corrected_fuel_g(p, t, dt_s)
-    return Segment(name, t, float(t["fuel_gps"].sum() * dt_s), corr,
-                   float(t["pos_m"].iloc[-1] - t["pos_m"].iloc[0]))
+    return Segment(name, t, float(t["fuel_gps"].sum() * dt_s), float(t["pos_m"].iloc[-1] - t["pos_m"].iloc[0]))
 
 
 def soak(p: VehicleParams, t_cl_c: float, t_cat_c: float, t_amb_c: float, duration_s: float,
@@ -181,9 +259,9 @@ def soak(p: VehicleParams, t_cl_c: float, t_cat_c: float, t_amb_c: float, durati
     def rhs(_, y):
         return [float(m.coolant_derivative(p, y[0], t_amb_c, 0.0, 0.0, 0.0, heating=False)),
                 float(m.catalyst_derivative(p, y[1], t_amb_c, 0.0, 0.0, 0.0, 0.0))]
-    ts = np.linspace(0.0, duration_s, n_out)
     if duration_s <= 0:
         return pd.DataFrame({"t_s": [0.0], "t_cl_c": [t_cl_c], "t_cat_c": [t_cat_c]})
+    ts = np.linspace(0.0, duration_s, n_out)
     sol = solve_ivp(rhs, (0.0, duration_s), [t_cl_c, t_cat_c], t_eval=ts, rtol=1e-8, atol=1e-8)
     return pd.DataFrame({"t_s": ts, "t_cl_c": sol.y[0], "t_cat_c": sol.y[1]})
 
@@ -194,70 +272,86 @@ def _conditions(t_amb: float, soc0: float, t_cl0: float, t_cat0: float, heating:
 
 def run_ftp75(p: VehicleParams, base: RuleBasedParams, cons: Constraints, plant: PlantSettings,
               c: CalibrationConfig, t_amb_c: float, heating: bool) -> dict[str, Any]:
-    """FTP-75 from a cold soak at t_amb_c. Returns bags, soak curve, weighted mpg and the trace."""
+    """Four-bag FTP-75 from a cold soak at t_amb_c. Returns bags, soak curve, composite and traces."""
     f = c.ftp
     udds = load_cycle("udds").v_mps.to_numpy(float)
     cond = _conditions(t_amb_c, f.soc0, t_amb_c, t_amb_c, heating)
-    ctl = RuleBasedController(base, p, f.soc0)
-    r12 = simulate(p, udds, cond, cons, ctl, plant).trajectory
-    b1 = _segment(p, "bag1", r12.iloc[: f.bag1_s + 1], plant.dt_s)
-    b2 = _segment(p, "bag2", r12.iloc[f.bag1_s:], plant.dt_s)
+    r12 = simulate(p, udds, cond, cons, RuleBasedController(base, p, f.soc0), plant).trajectory
     end = r12.iloc[-1]
     sk = soak(p, float(end.t_cl_c), float(end.t_cat_c), t_amb_c, f.soak_s)
     cond3 = _conditions(t_amb_c, float(end.soc), float(sk.t_cl_c.iloc[-1]), float(sk.t_cat_c.iloc[-1]), heating)
-    ctl3 = RuleBasedController(base, p, f.soc0)           # same target SOC as at the test's start
-    r3 = simulate(p, udds[: f.bag1_s + 1], cond3, cons, ctl3, plant).trajectory
-    b3 = _segment(p, "bag3", r3, plant.dt_s)
-    dens = c.fuel_density_kg_per_l
-    w = f.weight_cold
+    # the hot start keeps the target SOC of the test's start
+    r34 = simulate(p, udds, cond3, cons, RuleBasedController(base, p, f.soc0), plant).trajectory
+    r34 = r34.assign(t_s=r34.t_s + r12.t_s.iloc[-1] + f.soak_s)
+    b = f.bag1_s
+    bags = [_segment("bag1", r12.iloc[: b + 1], plant.dt_s), _segment("bag2", r12.iloc[b:], plant.dt_s),
+            _segment("bag3", r34.iloc[: b + 1], plant.dt_s), _segment("bag4", r34.iloc[b:], plant.dt_s)]
+    fuel = sum(s.fuel_g for s in bags)
+    soc_end = float(r34.soc.iloc[-1])
     out = {
-        "bags": [b1, b2, b3],
-        "soak": sk,
-        "trace12": r12,
-        "trace3": r3,
-        "mpg_raw": ftp_weighted_mpg(b1.fuel_g, b2.fuel_g, b3.fuel_g, b1.dist_m, b2.dist_m, b3.dist_m, dens, w),
-        "mpg_corr": ftp_weighted_mpg(b1.fuel_corr_g, b2.fuel_corr_g, b3.fuel_corr_g,
-                                     b1.dist_m, b2.dist_m, b3.dist_m, dens, w),
-        "soc_end": float(r3.soc.iloc[-1]),
+        "bags": bags, "soak": sk, "trace12": r12, "trace34": r34,
+        "mpg": ftp_weighted_mpg([s.fuel_g for s in bags], [s.dist_m for s in bags],
+                                c.fuel_density_kg_per_l, f.weight_cold),
+        "bag_ratio": bags[0].fuel_g / bags[2].fuel_g,
+        "soc_end": soc_end,
+        "nec_rel": nec_fuel_energy_rel(p, f.soc0, soc_end, fuel),
         "engine_on_ratio": float(np.concatenate([r12.engine_on.to_numpy()[:-1],
-                                                 r3.engine_on.to_numpy()[:-1]]).mean()),
+                                                 r34.engine_on.to_numpy()[:-1]]).mean()),
     }
-    log.info("FTP-75 at %.1f C (heating %s): %.1f mpg raw, %.1f mpg SOC-corrected, bags %.1f/%.1f/%.1f g",
-             t_amb_c, heating, out["mpg_raw"], out["mpg_corr"], b1.fuel_g, b2.fuel_g, b3.fuel_g)
+    log.info("FTP-75 at %.1f C (heating %s): %.1f mpg, bags %s g, bag 1/3 %.3f, SOC end %.3f",
+             t_amb_c, heating, out["mpg"], "/".join(f"{s.fuel_g:.1f}" for s in bags), out["bag_ratio"], soc_end)
     return out
 
 
-def run_hwfet(p: VehicleParams, base: RuleBasedParams, cons: Constraints, plant: PlantSettings,
-              c: CalibrationConfig) -> dict[str, Any]:
-    h = c.hwfet
-    v = load_cycle("hwfet").v_mps.to_numpy(float)
-    cond = _conditions(h.t_c, c.ftp.soc0, h.t_c, h.t_c, False)
-    if h.prep:
-        prep = simulate(p, v, cond, cons, RuleBasedController(base, p, c.ftp.soc0), plant).trajectory
+def with_road_load(p: VehicleParams, rl: RoadLoad) -> VehicleParams:
+    return p.model_copy(update={"road_load": rl})
+
+
+def run_cycle_test(p: VehicleParams, base: RuleBasedParams, cons: Constraints, plant: PlantSettings,
+                   c: CalibrationConfig, cycle: str, test: CycleTest) -> dict[str, Any]:
+    """A hot test (HWFET, US06): from a soak at the test temperature, a prep run of the same cycle
+    if ``test.prep``, then the test from the prep's end state."""
+    v = load_cycle(cycle).v_mps.to_numpy(float)
+    soc0 = c.ftp.soc0
+    cond = _conditions(test.t_c, soc0, test.t_c, test.t_c, False)
+    if test.prep:
+        prep = simulate(p, v, cond, cons, RuleBasedController(base, p, soc0), plant).trajectory
         e = prep.iloc[-1]
-        cond = _conditions(h.t_c, float(e.soc), float(e.t_cl_c), float(e.t_cat_c), False)
-    tr = simulate(p, v, cond, cons, RuleBasedController(base, p, c.ftp.soc0), plant).trajectory
-    seg = _segment(p, "hwfet", tr, plant.dt_s)
-    dens = c.fuel_density_kg_per_l
-    return {"segment": seg, "trace": tr, "mpg_raw": mpg(seg.fuel_g, seg.dist_m, dens),
-            "mpg_corr": mpg(seg.fuel_corr_g, seg.dist_m, dens), "soc_end": float(tr.soc.iloc[-1]),
-            "engine_on_ratio": float(tr.engine_on.to_numpy()[:-1].mean())}
+        cond = _conditions(test.t_c, float(e.soc), float(e.t_cl_c), float(e.t_cat_c), False)
+    res = simulate(p, v, cond, cons, RuleBasedController(base, p, soc0), plant)
+    seg = _segment(cycle, res.trajectory, plant.dt_s)
+    return {"segment": seg, "trace": res.trajectory, "mpg": mpg(seg.fuel_g, seg.dist_m, c.fuel_density_kg_per_l),
+            "soc_start": float(cond.soc0), "soc_end": float(res.trajectory.soc.iloc[-1]),
+            "shortfall_s": sum(v["duration_s"] for v in res.summary["violations"]
+                               if v["constraint"] == "traction_shortfall_w"),
+            "engine_on_ratio": float(res.trajectory.engine_on.to_numpy()[:-1].mean())}
 
 
 def run_warmup(p: VehicleParams, base: RuleBasedParams, cons: Constraints, plant: PlantSettings,
-               c: CalibrationConfig) -> dict[str, Any]:
+               c: CalibrationConfig, reference: bool = True) -> dict[str, Any]:
+    """Cold-start UDDS at the warm-up ambient with heating: T_cl at the configured distances, the
+    baseline's warm-up mode and where it ends; with ``reference`` also the engine held at fixed loads."""
     w = c.warmup
     v = load_cycle("udds").v_mps.to_numpy(float)
     cond = _conditions(w.t_amb_c, c.ftp.soc0, w.t_amb_c, w.t_amb_c, True)
     tr = simulate(p, v, cond, cons, RuleBasedController(base, p, c.ftp.soc0), plant).trajectory
     miles = tr.pos_m.to_numpy() / M_PER_MILE
-    at = {d: float(np.interp(d, miles, tr.t_cl_c.to_numpy())) for d in w.miles}
+    dists = sorted(set(w.miles) | {c.public.warmup_miles})
+    at = {d: float(np.interp(d, miles, tr.t_cl_c.to_numpy())) for d in dists}
+    mode = tr["mode"].to_numpy()[:-1]
+    warm = np.isin(mode, ("warmup", "cat_heating"))
+    exit_k = int(np.argmin(warm)) if not warm.all() else None
+    first_mile = tr.pos_m.to_numpy()[:-1] < M_PER_MILE
     refs = {}
-    for pk in w.reference_loads_kw:
+    for pk in (w.reference_loads_kw if reference else []):
         rt = simulate(p, v, cond, cons, _HoldEngine(pk * 1e3), plant).trajectory
         refs[pk] = {"trace": rt, "t_cl_at_miles": {
-            d: float(np.interp(d, rt.pos_m.to_numpy() / M_PER_MILE, rt.t_cl_c.to_numpy())) for d in w.miles}}
-    return {"trace": tr, "t_cl_at_miles": at, "reference": refs}
+            d: float(np.interp(d, rt.pos_m.to_numpy() / M_PER_MILE, rt.t_cl_c.to_numpy())) for d in dists}}
+    return {"trace": tr, "t_cl_at_miles": at, "reference": refs,
+            "exit_s": None if exit_k is None else float(tr.t_s.iloc[exit_k]),
+            "exit_miles": None if exit_k is None else float(miles[exit_k]),
+            "cat_heating_s": float((mode == "cat_heating").sum() * plant.dt_s),
+            "p_eng_first_mile_kw": float(tr.p_eng_w.to_numpy()[:-1][first_mile].mean() / 1e3)}
 
 
 class _HoldEngine:
@@ -280,78 +374,150 @@ def fastsim_bsfc_g_per_kwh(c: CalibrationConfig, lhv_j_per_kg: float, p_kw) -> n
     return 3.6e9 / (eff * lhv_j_per_kg)
 
 
-# --- the report ---------------------------------------------------------------------------------
+# --- the procedures and the table ---------------------------------------------------------------
 
-TABLE_COLUMNS = ["quantity", "unit", "ours", "ours_raw", "public", "public_low", "public_high",
-                 "source", "note"]
+def procedures_for(c: CalibrationConfig, roles: set[str]) -> set[str]:
+    """The procedures the targets of these roles need (``ftp75``, ``ftp20``, ``hwfet``, ``us06``,
+    ``warmup``)."""
+    need = {"ftp_75f_mpg": "ftp75", "bag_ratio_75f": "ftp75", "ftp_20f_mpg": "ftp20", "bag_ratio_20f": "ftp20",
+            "hwfet_mpg": "hwfet", "us06_mpg": "us06", "warmup_t_cl_c": "warmup"}
+    return {need[k] for k, t in c.targets.items() if t.role in roles}
+
+
+def run_procedures(p: VehicleParams, base: RuleBasedParams, cons: Constraints, plant: PlantSettings,
+                   c: CalibrationConfig, which: set[str] | None = None, reference: bool = True) -> dict[str, Any]:
+    """Run the named procedures (all by default)."""
+    which = {"ftp75", "ftp20", "hwfet", "us06", "warmup"} if which is None else which
+    runs: dict[str, Any] = {}
+    if "ftp75" in which:
+        runs["ftp75"] = run_ftp75(p, base, cons, plant, c, c.ftp.t_warm_c, heating=False)
+    if "ftp20" in which:
+        runs["ftp20"] = run_ftp75(with_road_load(p, c.ftp.cold_road_load), base, cons, plant, c,
+                                  c.ftp.t_cold_c, heating=True)
+    if "hwfet" in which:
+        runs["hwfet"] = run_cycle_test(p, base, cons, plant, c, "hwfet", c.hwfet)
+    if "us06" in which:
+        runs["us06"] = run_cycle_test(p, base, cons, plant, c, "us06", c.us06)
+    if "warmup" in which:
+        runs["warmup"] = run_warmup(p, base, cons, plant, c, reference)
+    return runs
+
+
+def target_values(runs: dict[str, Any], c: CalibrationConfig) -> dict[str, float]:
+    """Our value of every target the runs cover."""
+    out: dict[str, float] = {}
+    for key, proc, field in (("ftp_75f_mpg", "ftp75", "mpg"), ("bag_ratio_75f", "ftp75", "bag_ratio"),
+                             ("ftp_20f_mpg", "ftp20", "mpg"), ("bag_ratio_20f", "ftp20", "bag_ratio"),
+                             ("hwfet_mpg", "hwfet", "mpg"), ("us06_mpg", "us06", "mpg")):
+        if proc in runs:
+            out[key] = float(runs[proc][field])
+    if "warmup" in runs:
+        out["warmup_t_cl_c"] = runs["warmup"]["t_cl_at_miles"][c.public.warmup_miles]
+    return out
+
+
+TABLE_COLUMNS = ["quantity", "target", "role", "unit", "ours", "public", "public_low", "public_high",
+                 "residual", "tolerance", "within", "source", "note"]
+
+_LABELS = {
+    "ftp_75f_mpg": ("FTP-75 composite, 75 F (4 bags)", "mpg"),
+    "ftp_20f_mpg": ("FTP-75 composite, 20 F, heater on (4 bags)", "mpg"),
+    "bag_ratio_75f": ("bag 1 / bag 3 fuel, 75 F", "-"),
+    "bag_ratio_20f": ("bag 1 / bag 3 fuel, 20 F", "-"),
+    "hwfet_mpg": ("HWFET, 75 F (after a prep run)", "mpg"),
+    "us06_mpg": ("US06, 75 F (after a prep run)", "mpg"),
+}
+
+
+def target_label(key: str, c: CalibrationConfig) -> tuple[str, str]:
+    if key == "warmup_t_cl_c":
+        return (f"T_cl {c.public.warmup_miles:g} mi into a cold-start UDDS at {c.warmup.t_amb_c:g} C, "
+                "heating on, baseline", "C")
+    return _LABELS[key]
+
+
+def _tolerance_text(t: Target) -> str:
+    return {"rel": f"+-{100 * t.tol:g} %", "abs": f"+-{t.tol:g}", "min": ">= public"}[t.kind]
+
+
+def calibration_table(p: VehicleParams, runs: dict[str, Any], c: CalibrationConfig) -> pd.DataFrame:
+    """Ours vs public for every target (with its residual and whether it is within tolerance),
+    then cross-checks without a tolerance (warm-up curve, OOL BSFC, peak efficiency, engine use)."""
+    ours = target_values(runs, c)
+    pub = public_targets(c.public)
+    rows: list[dict[str, Any]] = []
+
+    def row(q, unit, val, public=None, lo=None, hi=None, source="", note="", target="", role="info",
+            res=None, tol="", within=None):
+        rows.append({"quantity": q, "target": target, "role": role, "unit": unit, "ours": val, "public": public,
+                     "public_low": lo, "public_high": hi, "residual": res, "tolerance": tol, "within": within,
+                     "source": source, "note": note})
+
+    notes = {}
+    for name, key in (("ftp75", "ftp_75f_mpg"), ("ftp20", "ftp_20f_mpg")):
+        if name in runs:
+            r = runs[name]
+            notes[key] = (f"raw fuel; bags {'/'.join(f'{s.fuel_g:.1f}' for s in r['bags'])} g; SOC end "
+                          f"{r['soc_end']:.3f}; J1711 NEC/fuel energy {100 * r['nec_rel']:+.2f} %")
+    for name, key in (("hwfet", "hwfet_mpg"), ("us06", "us06_mpg")):
+        if name in runs:
+            r = runs[name]
+            notes[key] = (f"raw fuel; SOC {r['soc_start']:.3f} -> {r['soc_end']:.3f}; traction short of "
+                          f"the trace {r['shortfall_s']:.0f} s")
+    if "warmup" in runs:
+        wu = runs["warmup"]
+        ex = "not reached" if wu["exit_s"] is None else f"at {wu['exit_s']:.0f} s ({wu['exit_miles']:.2f} mi)"
+        notes["warmup_t_cl_c"] = (f"warm-up exit {ex}; catalyst heating {wu['cat_heating_s']:.0f} s; engine "
+                                  f"{wu['p_eng_first_mile_kw']:.1f} kW mean over the first mile")
+    for key in TARGETS:
+        if key not in ours:
+            continue
+        t = c.targets[key]
+        val, lo, hi, src = pub[key]
+        res = residual(t, ours[key], val)
+        ok = res >= 0 if t.kind == "min" else abs(res) <= t.tol
+        label, unit = target_label(key, c)
+        row(label, unit, ours[key], val, lo, hi, src, notes.get(key, ""), key, t.role, res, _tolerance_text(t), ok)
+    if "warmup" in runs:
+        wu = runs["warmup"]
+        for d, tcl in wu["t_cl_at_miles"].items():
+            ref = ", ".join(f"engine held at {pk:g} kW: {r['t_cl_at_miles'][d]:.1f} C" for pk, r in wu["reference"].items())
+            row(f"T_cl after {d:g} mi, cold-start UDDS at {c.warmup.t_amb_c:g} C", "C", tcl, note=ref)
+    pts = c.public.bsfc_points_kw
+    for pk, ob, fb in zip(pts, ool_bsfc_g_per_kwh(p, pts), fastsim_bsfc_g_per_kwh(c, p.engine.lhv_j_per_kg, pts)):
+        row(f"OOL BSFC at {pk:g} kW", "g/kWh", float(ob), float(fb),
+            source="NREL FASTSim 2016_TOYOTA_Prius_Two.yaml efficiency curve (71 kW)",
+            note="no measured 2ZR-FXE map obtained: FASTSim's curve of this vehicle for scale",
+            res=float(ob / fb - 1.0))
+    grid = np.linspace(1.0, p.engine.p_max_w / 1e3, 500)
+    bte = float((3.6e9 / (ool_bsfc_g_per_kwh(p, grid) * p.engine.lhv_j_per_kg)).max())
+    row("peak brake thermal efficiency on the OOL", "-", bte, c.public.peak_bte,
+        source="Toyota 2016 Prius release: 40 % maximum thermal efficiency of the 2ZR-FXE",
+        res=bte - c.public.peak_bte)
+    for name, run in runs.items():
+        if "engine_on_ratio" in run:
+            row(f"engine-on ratio, {name}", "-", run["engine_on_ratio"], note="rule-based baseline")
+    return pd.DataFrame(rows, columns=TABLE_COLUMNS)
 
 
 def calibrate(p: VehicleParams, base: RuleBasedParams, cons: Constraints, plant: PlantSettings,
               c: CalibrationConfig) -> tuple[pd.DataFrame, dict[str, Any]]:
-    """Run every procedure and return (table, runs) — the table as in TABLE_COLUMNS."""
-    pub = c.public
-    d5 = pub.derived_5cycle
-    warm = run_ftp75(p, base, cons, plant, c, c.ftp.t_warm_c, heating=False)
-    cold = run_ftp75(p, base, cons, plant, c, c.ftp.t_cold_c, heating=True)
-    hw = run_hwfet(p, base, cons, plant, c)
-    wu = run_warmup(p, base, cons, plant, c)
+    """Run every procedure and return (table, runs), the table as in TABLE_COLUMNS."""
+    runs = run_procedures(p, base, cons, plant, c)
+    return calibration_table(p, runs, c), runs
 
-    pub_ftp = unadjusted_from_label(pub.label_mpg.city, d5.city_a, d5.city_b)
-    pub_hw = unadjusted_from_label(pub.label_mpg.highway, d5.highway_a, d5.highway_b)
-    share = pub.combined_city_share
-    ours_label_city = label_from_unadjusted(warm["mpg_corr"], d5.city_a, d5.city_b)
-    ours_label_hw = label_from_unadjusted(hw["mpg_corr"], d5.highway_a, d5.highway_b)
-    src_label = "fueleconomy.gov 2010 Prius label 51/48/50 mpg"
-    src_inv = src_label + ", inverted through EPA's derived 5-cycle equations (40 CFR 600.210-08)"
-    src_tcl = "EPA test car list MY2016 Prius (Gen 4; Gen-3 rows not obtained), via PriusChat thread 162592"
-    ratios = [w_ / c_ for c_, w_ in zip(pub.cold_warm_ftp.cold_mpg, pub.cold_warm_ftp.warm_mpg)]
-    rows: list[dict[str, Any]] = []
 
-    def row(q, unit, ours, public=None, lo=None, hi=None, source="", note="", raw=None):
-        rows.append({"quantity": q, "unit": unit, "ours": ours, "ours_raw": raw, "public": public,
-                     "public_low": lo, "public_high": hi, "source": source, "note": note})
+def markdown_table(table: pd.DataFrame) -> str:
+    """The targets of the calibration table as a markdown table (what the README quotes)."""
+    t = table[table.target != ""]
+    lines = ["| target | role | ours | public (range) | residual | tolerance | within |", "|---|---|---|---|---|---|---|"]
+    for r in t.itertuples():
+        rng = "" if r.public_low == r.public_high else f" ({r.public_low:.{_dec(r.unit)}f}-{r.public_high:.{_dec(r.unit)}f})"
+        res = f"{100 * r.residual:+.1f} %" if r.tolerance.endswith("%") else f"{r.residual:+.{_dec(r.unit)}f}"
+        lines.append(f"| {r.quantity} | {r.role} | {r.ours:.{_dec(r.unit)}f} | {r.public:.{_dec(r.unit)}f}{rng} | "
+                     f"{res} | {r.tolerance} | {'yes' if r.within else 'no'} |")
+    return "\n".join(lines)
 
-    row("FTP-75 fuel economy, 75 F, heating off", "mpg", warm["mpg_corr"], pub_ftp, source=src_inv,
-        note=f"ours SOC-corrected (raw in ours_raw); SOC end {warm['soc_end']:.3f}", raw=warm["mpg_raw"])
-    row("HWFET fuel economy, 75 F", "mpg", hw["mpg_corr"], pub_hw, source=src_inv,
-        note=f"after a HWFET prep; SOC end {hw['soc_end']:.3f}", raw=hw["mpg_raw"])
-    row("combined unadjusted (55/45)", "mpg", combined_mpg(warm["mpg_corr"], hw["mpg_corr"], share),
-        combined_mpg(pub_ftp, pub_hw, share), source=src_inv,
-        raw=combined_mpg(warm["mpg_raw"], hw["mpg_raw"], share))
-    row("label city (derived 5-cycle of our FTP)", "mpg", ours_label_city, pub.label_mpg.city, source=src_label)
-    row("label highway (derived 5-cycle of our HWFET)", "mpg", ours_label_hw, pub.label_mpg.highway,
-        source=src_label)
-    row("label combined", "mpg", combined_mpg(ours_label_city, ours_label_hw, share), pub.label_mpg.combined,
-        source=src_label)
-    row("FTP-75 at 20 F with heating", "mpg", cold["mpg_corr"], float(np.mean(pub.cold_warm_ftp.cold_mpg)),
-        min(pub.cold_warm_ftp.cold_mpg), max(pub.cold_warm_ftp.cold_mpg), src_tcl,
-        note=f"Gen-4 figures, for scale only; SOC end {cold['soc_end']:.3f}", raw=cold["mpg_raw"])
-    row("FTP fuel ratio 20 F heated / 75 F", "-", warm["mpg_corr"] / cold["mpg_corr"], float(np.mean(ratios)),
-        min(ratios), max(ratios), src_tcl, note="fuel per mile, cold over warm",
-        raw=warm["mpg_raw"] / cold["mpg_raw"])
-    for i, name in enumerate(("bag 1", "bag 2", "bag 3")):
-        bw, bc = warm["bags"][i], cold["bags"][i]
-        row(f"{name} fuel ratio 20 F heated / 75 F", "-", bc.fuel_corr_g / bw.fuel_corr_g,
-            note="no public bag-level figure obtained", raw=bc.fuel_g / bw.fuel_g)
-    for d, t in wu["t_cl_at_miles"].items():
-        inside = min(pub.warmup_miles) <= d <= max(pub.warmup_miles)
-        row(f"T_cl after {d:g} mi, cold-start UDDS at {c.warmup.t_amb_c:g} C, heating on", "C", t,
-            pub.warmup_t_cl_c if inside else None,
-            source="Gen-3 owners' OBD logs (~55 C after 1-1.5 mi)" if inside else "",
-            note="current baseline; " + ", ".join(
-                f"engine held at {pk:g} kW: {r['t_cl_at_miles'][d]:.1f} C" for pk, r in wu["reference"].items()))
-    pts = pub.bsfc_points_kw
-    ours_b = ool_bsfc_g_per_kwh(p, pts)
-    fs_b = fastsim_bsfc_g_per_kwh(c, p.engine.lhv_j_per_kg, pts)
-    for pk, ob, fb in zip(pts, ours_b, fs_b):
-        row(f"OOL BSFC at {pk:g} kW", "g/kWh", float(ob), float(fb),
-            source="NREL FASTSim 2016_TOYOTA_Prius_Two.yaml efficiency curve (Gen 4, 71 kW)",
-            note="no measured 2ZR-FXE map obtained: FASTSim's curve for scale")
-    grid = np.linspace(1.0, p.engine.p_max_w / 1e3, 500)
-    bte = 3.6e9 / (ool_bsfc_g_per_kwh(p, grid) * p.engine.lhv_j_per_kg)
-    row("peak brake thermal efficiency on the OOL", "-", float(bte.max()), pub.peak_bte,
-        source="Toyota, 2ZR-FXE maximum thermal efficiency 38.5 %")
-    for name, run in (("FTP 75 F", warm), ("FTP 20 F", cold), ("HWFET", hw)):
-        row(f"engine-on ratio, {name}", "-", run["engine_on_ratio"], note="current rule-based baseline")
-    table = pd.DataFrame(rows, columns=TABLE_COLUMNS)
-    return table, {"warm": warm, "cold": cold, "hwfet": hw, "warmup": wu}
+
+def _dec(unit: str) -> int:
+    return {"mpg": 1, "C": 1, "-": 3}.get(unit, 2)

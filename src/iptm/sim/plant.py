@@ -141,13 +141,14 @@ def resolve_command(p: VehicleParams, plant: PlantSettings, cmd: Command, p_trac
                       bool(r["engine_on"]), overrides, float(r["shortfall_w"]))
 
 
-def engine_outputs(p: VehicleParams, p_eng_w, engine_on, t_cl_c):
-    """Engine speed (rad/s), torque (N m) and fuel rate (g/s, alpha at the step's start, held) of
-    the inputs a step applies; zero with the engine off. Works on arrays."""
+def engine_outputs(p: VehicleParams, p_eng_w, engine_on, t_cl_c, t_cat_c=None):
+    """Engine speed (rad/s), torque (N m) and fuel rate (g/s: alpha(T_cl) and the catalyst-heating
+    fuel at T_cat, both at the step's start and held) of the inputs a step applies; zero with the
+    engine off. ``t_cat_c=None`` leaves the catalyst-heating fuel out. Works on arrays."""
     on = np.asarray(engine_on, float)
     omega = m.engine_speed_radps(p, p_eng_w) * on
     tau = m.engine_torque_nm(p, p_eng_w) * on
-    fuel = m.fuel_rate_gps(p, p_eng_w, t_cl_c, on)
+    fuel = m.fuel_rate_gps(p, p_eng_w, t_cl_c, on, t_cat_c=t_cat_c)
     return omega, tau, fuel
 
 
@@ -216,7 +217,7 @@ def simulate(vehicle: VehicleParams, speed_mps, conditions: Conditions, constrai
         for name in u.overrides:
             overrides[name] = overrides.get(name, 0) + 1
         shortfall.append(u.shortfall_w)
-        omega, tau, fuel = (float(a) for a in engine_outputs(p, u.p_eng_w, u.engine_on, x[1]))
+        omega, tau, fuel = (float(a) for a in engine_outputs(p, u.p_eng_w, u.engine_on, x[1], x[2]))
         rows.append({"t_s": k * dt, "pos_m": pos[k], "v_mps": v[k], "p_trac_w": u.p_trac_w,
                      "p_eng_w": u.p_eng_w, "p_bat_w": u.p_bat_w, "engine_on": u.engine_on,
                      "omega_radps": omega, "tau_nm": tau, "fuel_gps": fuel, "soc": x[0],

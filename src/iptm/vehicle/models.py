@@ -99,18 +99,35 @@ def oil_viscosity_cst(p: VehicleParams, t_c):
 
 
 def alpha(p: VehicleParams, t_cl_c, smooth: float | None = None):
-    """Cold-engine fuel penalty alpha(T_cl) = 1 + phi ((nu(T_e)/nu(T_w))^n - 1), T_e = min(T_cl, T_w).
+    """Cold-engine fuel multiplier of the coolant temperature (paper Eq. 4-5):
 
-    Fuel at a given brake power scales with indicated power P_b + P_f; the friction P_f of a cold
-    engine grows with oil viscosity as nu^n (Shayler et al.), so with phi = P_f / (P_b + P_f) of the
-    warm engine the fuel ratio is 1 + phi ((nu/nu_w)^n - 1). It is 1 at and above T_w (where the
-    paper says the penalty vanishes), continuous, and strictly decreasing below T_w, defined for
-    any T_cl above -273 C. ``smooth`` (C) rounds the kink at T_w for the MPC."""
+        alpha = [1 + phi ((nu(T_e)/nu(T_w))^n - 1)] [1 + e (T_w - T_e)],  T_e = min(T_cl, T_w).
+
+    First factor: fuel at a given brake power scales with indicated power P_b + P_f, and the
+    friction P_f of a cold engine grows with oil viscosity as nu^n (Shayler et al.), so with
+    phi = P_f / (P_b + P_f) of the warm engine the fuel ratio is 1 + phi ((nu/nu_w)^n - 1). Second:
+    warm-up enrichment and cold-wall heat loss, a fuel share e per K of coolant below warm (linear,
+    as ECU warm-up enrichment tables are). Both are 1 at and above T_w (the paper: the penalty
+    vanishes near 60 C), continuous, and non-increasing in T_cl (strictly while either term is
+    active), defined for any T_cl above -273 C. ``smooth`` (C) rounds the kink at T_w for the MPC.
+    The catalyst-heating fuel, which depends on T_cat, is :func:`catalyst_heating_fuel_gps`."""
     al = p.engine.alpha
     t_e = t_cl_c - ops.relu(t_cl_c - al.t_warm_c, smooth)
     nu_w = float(oil_viscosity_cst(p, al.t_warm_c))
     ratio_pow = ops.exp(al.viscosity_exponent * (ops.log(oil_viscosity_cst(p, t_e)) - math.log(nu_w)))
-    return 1.0 + al.friction_share * (ratio_pow - 1.0)
+    friction = 1.0 + al.friction_share * (ratio_pow - 1.0)
+    return friction * (1.0 + al.enrichment_per_k * (al.t_warm_c - t_e))
+
+
+def catalyst_heating_fuel_gps(p: VehicleParams, t_cat_c, smooth: float | None = None):
+    """Extra fuel (g/s, engine on) of catalyst heating: after a cold start the engine ECU retards
+    the ignition until the catalyst lights off, burning fuel for exhaust heat at almost no brake
+    power. ``extra_fuel_gps`` at and below light-off - band, fading linearly to 0 at light-off;
+    non-increasing and continuous in T_cat. ``smooth`` (C) rounds both ends of the fade."""
+    ch = p.engine.catalyst_heating
+    share = ops.clip((ch.t_light_off_c - t_cat_c) / ch.band_c, 0.0, 1.0,
+                     None if smooth is None else smooth / ch.band_c)
+    return ch.extra_fuel_gps * share
 
 
 def fuel_rate_warm_gps(p: VehicleParams, p_eng_w, smooth: float | None = None):
@@ -119,9 +136,15 @@ def fuel_rate_warm_gps(p: VehicleParams, p_eng_w, smooth: float | None = None):
     return ops.piecewise_linear(p_eng_w, p_w, fuel, smooth)
 
 
-def fuel_rate_gps(p: VehicleParams, p_eng_w, t_cl_c, engine_on, smooth: float | None = None):
-    """Eq. 4-5: m_fuel = alpha(T_cl) f_fuel(P_eng) with the engine on, 0 with it off."""
-    return engine_on * alpha(p, t_cl_c, smooth) * fuel_rate_warm_gps(p, p_eng_w, smooth)
+def fuel_rate_gps(p: VehicleParams, p_eng_w, t_cl_c, engine_on, smooth: float | None = None,
+                  t_cat_c=None):
+    """Eq. 4-5 plus catalyst heating: m_fuel = alpha(T_cl) f_fuel(P_eng) + m_cat(T_cat) with the
+    engine on, 0 with it off. ``t_cat_c=None`` leaves the catalyst-heating fuel out (a model
+    without the catalyst state)."""
+    fuel = alpha(p, t_cl_c, smooth) * fuel_rate_warm_gps(p, p_eng_w, smooth)
+    if t_cat_c is not None:
+        fuel = fuel + catalyst_heating_fuel_gps(p, t_cat_c, smooth)
+    return engine_on * fuel
 
 
 # --- battery ----------------------------------------------------------------------------------

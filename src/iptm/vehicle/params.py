@@ -13,12 +13,14 @@ class RoadLoad(Strict):
 
 
 class Alpha(Strict):
-    """Cold-engine fuel penalty from the friction rise of cold oil (see models.alpha)."""
+    """Cold-engine fuel multiplier of the coolant temperature (models.alpha): friction of cold oil
+    times warm-up enrichment and cold-wall heat loss."""
     friction_share: float = Field(ge=0, lt=1)     # friction / indicated power at the warm reference
     viscosity_exponent: float = Field(gt=0, le=1)  # friction ~ (oil viscosity)^n
     t_warm_c: float = Field(gt=-20, lt=130)       # penalty vanishes at and above this
     oil_nu40_cst: float = Field(gt=0)             # oil kinematic viscosity at 40 C, mm^2/s
     oil_nu100_cst: float = Field(gt=0)            # ... at 100 C
+    enrichment_per_k: float = Field(ge=0, le=0.05)  # fuel share per K of coolant below t_warm_c
 
     @model_validator(mode="after")
     def _order(self):
@@ -26,6 +28,14 @@ class Alpha(Strict):
             raise ValueError(f"oil_nu40_cst={self.oil_nu40_cst} must be above "
                              f"oil_nu100_cst={self.oil_nu100_cst} (viscosity falls with temperature)")
         return self
+
+
+class CatalystHeating(Strict):
+    """Extra fuel of the engine ECU's catalyst heating (late ignition) while the catalyst is below
+    light-off (models.catalyst_heating_fuel_gps)."""
+    extra_fuel_gps: float = Field(ge=0, le=5)     # at and below t_light_off_c - band_c
+    t_light_off_c: float = Field(gt=0, lt=1100)   # none at and above this
+    band_c: float = Field(gt=0, le=500)           # linear fade width below t_light_off_c
 
 
 class Engine(Strict):
@@ -38,6 +48,7 @@ class Engine(Strict):
     idle_fuel_gps: float = Field(ge=0)
     lhv_j_per_kg: float = Field(gt=0)
     alpha: Alpha
+    catalyst_heating: CatalystHeating
 
     @model_validator(mode="after")
     def _table(self):
