@@ -21,8 +21,7 @@ hwfet:
 us06:
   t_c: 23.9                 # US06 at 75 F after a US06 prep run (hot test, 40 CFR 86.159)
   prep: true
-warmup:                     # coolant warm-up on a cold-start urban cycle (UDDS), heating on
-  t_amb_c: -7.0
+warmup:                     # coolant warm-up of the 20 F FTP's cold start (UDDS, heating on)
   miles: [0.5, 1.0, 1.5, 2.0, 3.0]   # distances at which T_cl is reported
   reference_loads_kw: [10.0, 15.0]  # besides the baseline: the engine held on at these loads (the pack
                             # takes the rest), to separate the thermal model from the baseline's
@@ -56,8 +55,8 @@ public:
     - {test_number: GTYX91002960, vehicle_id: 16-ZV3H, fe_mpg: 48.6}
   warmup_t_cl_c: 40.0       # coolant at or above ~40 C after 1-1.5 mi of urban driving from about
   warmup_miles: 1.5         # -7 C: Prius owners' OBD logs (PriusChat winter warm-up threads, Gen 3;
-  warmup_source: "Prius owners' OBD logs, ~40 C after 1-1.5 mi from -7 C (PriusChat; anecdotal, Gen 3)"
                             # no Gen-4 or laboratory warm-up log obtained: the weakest target here)
+  warmup_source: "Prius owners' OBD logs, ~40 C after 1-1.5 mi from -7 C (PriusChat; anecdotal, Gen 3)"
   peak_bte: 0.40            # Toyota 2016 Prius release: 2ZR-FXE maximum thermal efficiency 40 %
   fastsim_prius_eff:        # NREL FASTSim, fastsim-core/resources/vehicles/2016_TOYOTA_Prius_Two.yaml:
                             # engine efficiency vs fraction of rated power (71 kW), FASTSim's curve
@@ -66,7 +65,7 @@ public:
     eff: [0.10, 0.26, 0.33, 0.355, 0.37, 0.38, 0.38, 0.35, 0.34, 0.33, 0.32]
   bsfc_points_kw: [5.0, 10.0, 20.0, 30.0, 50.0]   # powers at which the OOL's BSFC is compared
 # Targets (issue 19): composites within 5 %, bag ratios within 0.08, coolant at or above 40 C 1.5 mi
-# into the -7 C cold start. role: fit (in the objective of iptm.sim.calibrate), held_out (predicted,
+# into the cold start at 20 F (-6.7 C). role: fit (in the objective of iptm.sim.calibrate), held_out (predicted,
 # never fitted: shows the fit predicts what it was not fitted to), check (the fitted cold-engine and
 # thermal parameters do not act on a hot test: these test the warm plant, unfitted).
 targets:
@@ -78,9 +77,9 @@ targets:
   us06_mpg: {role: check, kind: rel, tol: 0.05}
   warmup_t_cl_c: {role: fit, kind: min, tol: 5.0}   # tol: scale of the shortfall in the fit (K)
 # The fit (python -m iptm.sim.calibrate): maximum a posteriori with Gaussian priors on the vehicle
-# keys below (each prior is the cited value in conf/vehicle/prius_2016.yaml, sigma its plausible
-# spread), bounded Nelder-Mead in sigma units. The fitted values are written to conf/vehicle, the
-# table to conf/calibration/fit_prius_2016.csv.
+# keys below (each prior is the cited value, sigma its plausible spread), bounded least squares in
+# sigma units from the vehicle file's current values. The fitted values are written to
+# conf/vehicle/prius_2016.yaml, the table to conf/calibration/fit_prius_2016.csv.
 fit:
   parameter_list:
     - {key: engine.alpha.viscosity_exponent, prior: 0.24, sigma: 0.13, lo: 0.1, hi: 0.8}
@@ -93,8 +92,9 @@ fit:
                             # whole engine (FASTSim-3 Sonata 72 kJ/K); the small loop is below it
     - {key: thermal.k_coolant, prior: 0.5, sigma: 0.1, lo: 0.3, hi: 0.7}
                             # FASTSim-3 max_frac_from_comb 0.5
-  max_evaluations: 160
-  initial_step: 0.6
-  xatol: 0.02
-  fatol: 0.005
+  max_evaluations: 60        # plant evaluations (each: two 4-bag FTPs, ~5500 s of simulation)
+  diff_step: 0.25            # forward-difference step of the Jacobian, in prior sigmas (large: the
+                             # baseline's switching makes the targets step-wise at small scales)
+  xtol: 0.02                 # stop when a step moves the parameters less than this (sigmas) ...
+  ftol: 0.005                # ... or the objective by less than this share
   significant_digits: 3

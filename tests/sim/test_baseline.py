@@ -53,20 +53,42 @@ def test_warmup_mode_enters_on_the_paper_rule_and_exits_with_hysteresis(setup, b
     assert ctl.command(5, state(t_cat_c=r.t_cat_on_c)).info["mode"] == "warmup"
 
 
-def test_warmup_charge_tapers_to_zero_over_the_soc_band(setup, baseline_params):
+def test_catalyst_heating_comes_first_at_the_catalyst_heating_load(setup, baseline_params):
+    """Below light-off the warm-up heats the catalyst: the engine runs at p_cat_heat_w whatever the
+    demand (the pack drives the car), then the warm-up load takes over once T_cat is lit."""
     r = baseline_params
     ctl = RuleBasedController(r, setup.vehicle, 0.6)
-    band = r.soc_warm_band
-    assert ctl.warmup_charge_w(0.55) == pytest.approx(r.p_warm_w)
-    assert ctl.warmup_charge_w(0.6 + 0.25 * band) == pytest.approx(0.75 * r.p_warm_w)
-    assert ctl.warmup_charge_w(0.6 + band) == pytest.approx(0.0, abs=1e-9)
-    # above the band the engine follows the load-levelling request: demand + k (SOC_0 - SOC)
-    soc = 0.6 + 2 * band
-    p_trac = 1.5 * r.k_soc_w * 2 * band  # large enough that the request stays positive
-    cmd = ctl.command(0, state(t_cl_c=40.0, soc=soc, p_trac_w=p_trac))
+    for k, demand in enumerate((0.0, 15e3, 30e3)):
+        cmd = ctl.command(k, state(t_cl_c=-7.0, t_cat_c=r.t_cat_on_c - 10.0, p_trac_w=demand))
+        assert cmd.info["mode"] == "cat_heating" and cmd.engine_on and cmd.p_eng_w == r.p_cat_heat_w
+    cmd = ctl.command(3, state(t_cl_c=-7.0, t_cat_c=r.t_cat_on_c))
+    assert cmd.info["mode"] == "warmup" and cmd.p_eng_w == pytest.approx(r.p_warm_w)
+
+
+def test_warmup_charge_ceiling_after_a_cold_start_and_on_a_warm_engine(setup, baseline_params):
+    """After a cold start (coolant below t_cl_cold_start_c) the warm-up load charges the pack up to
+    SOC_0 + soc_warm_rise, fading to zero over the last soc_warm_band; a warm-up that restarts on a
+    warm engine charges only up to SOC_0 + soc_warm_band."""
+    r = baseline_params
+    band, rise = r.soc_warm_band, r.soc_warm_rise
+    cold = RuleBasedController(r, setup.vehicle, 0.6)
+    cold.command(0, state(t_cl_c=r.t_cl_cold_start_c - 1.0))
+    assert cold.soc_warm_ceiling == pytest.approx(0.6 + rise)
+    assert cold.warmup_charge_w(0.6 + rise - band) == pytest.approx(r.p_warm_w)
+    assert cold.warmup_charge_w(0.6 + rise - 0.25 * band) == pytest.approx(0.25 * r.p_warm_w)
+    assert cold.warmup_charge_w(0.6 + rise) == pytest.approx(0.0, abs=1e-9)
+    warm = RuleBasedController(r, setup.vehicle, 0.6)
+    warm.command(0, state(t_cl_c=r.t_cl_on_c))
+    assert warm.soc_warm_ceiling == pytest.approx(0.6 + band)
+    assert warm.warmup_charge_w(0.6) == pytest.approx(r.p_warm_w)
+    assert warm.warmup_charge_w(0.6 + 0.75 * band) == pytest.approx(0.25 * r.p_warm_w)
+    # above the ceiling the engine follows the load-levelling request: demand + k (SOC_0 - SOC)
+    soc = 0.6 + rise + band
+    p_trac = 1.5 * r.k_soc_w * (rise + band)  # large enough that the request stays positive
+    cmd = cold.command(1, state(t_cl_c=40.0, soc=soc, p_trac_w=p_trac))
     assert cmd.p_eng_w == pytest.approx(p_trac + 680.0 + r.k_soc_w * (0.6 - soc))
-    # at rest above the band: zero-load idle (the engine stays on for heat, the pack is full)
-    cmd = ctl.command(1, state(t_cl_c=40.0, soc=soc, p_trac_w=0.0, v_mps=0.0))
+    # at rest above the ceiling: zero-load idle (the engine stays on for heat, the pack is full)
+    cmd = cold.command(2, state(t_cl_c=40.0, soc=soc, p_trac_w=0.0, v_mps=0.0))
     assert cmd.engine_on and cmd.p_eng_w == 0.0
 
 
@@ -113,25 +135,33 @@ def test_final_deceleration_start_on_hand_traces():
     assert final_deceleration_start([0, 0, 0]) == 0
 
 
-def test_warmup_from_a_cold_start_reaches_its_exit_temperatures(baseline_params):
-    """Cold start at 24 C (T_cl0 = T_cat0 = 24 C): the warm-up mode runs the engine until both
-    exit temperatures are reached, charging the pack meanwhile, and ends exactly then."""
-    st = ambient_setup("mild", t_cl0_c=24.0, t_cat0_c=24.0)
+@pytest.mark.parametrize("ambient", ["mild", "winter"])
+def test_warmup_from_a_cold_start_reaches_its_exit_temperatures(baseline_params, ambient):
+    """Cold start at 24 C and at -7 C with heating (T_cl0 = T_cat0 = ambient, UDDS): catalyst
+    heating first until light-off, then the warm-up load, charging the pack meanwhile, until both
+    exit temperatures are reached; the mode ends exactly then (issue 19: the baseline reaches its
+    warm-up exit on the -7 C UDDS)."""
+    amb = TUNE.ambients[ambient].t_amb_c
+    st = ambient_setup(ambient, t_cl0_c=amb, t_cat0_c=amb)
     r = baseline_params
     traj = run(st, r, load_cycle("udds").v_mps.to_numpy()).trajectory.iloc[:-1]
-    warm = (traj["mode"] == "warmup").to_numpy()
-    assert warm[0]
+    mode = traj["mode"].to_numpy()
+    heat = np.nonzero(mode != "cat_heating")[0][0]
+    assert heat > 10 and (traj.t_cat_c.iloc[:heat] < r.t_cat_on_c).all() and traj.t_cat_c.iloc[heat] >= r.t_cat_on_c
     done = np.nonzero((traj.t_cl_c >= r.t_cl_exit_c).to_numpy() & (traj.t_cat_c >= r.t_cat_exit_c).to_numpy())[0]
     assert len(done), f"exit never reached: T_cl max {traj.t_cl_c.max():.1f} C"
     first = done[0]
-    assert warm[:first].all() and not warm[first]
+    assert (mode[heat:first] == "warmup").all() and mode[first] not in ("warmup", "cat_heating")
     assert traj.engine_on.iloc[:first].all()
-    # while warming, the pack charges whenever the warm-up load exceeds the demand
+    # while warming after the catalyst is lit, the pack charges whenever the warm-up load exceeds the demand
     ctl = RuleBasedController(r, st.vehicle, 0.6)
-    w = traj.iloc[:first]
+    ctl.command(0, state(t_cl_c=amb, t_cat_c=amb))          # latch the cold start, as the run did
+    w = traj.iloc[heat:first]
     charge = np.array([ctl.warmup_charge_w(x) for x in w.soc])
-    low = w[(charge > w.p_trac_w + 680 + 500) & (w.p_trac_w >= 0)]
+    low = w[(charge > w.p_trac_w + st.vehicle.aux.base_w + 800) & (w.p_trac_w >= 0)]
     assert len(low) > 10 and (low.p_bat_w < 0).all()
+    # the warm-up charge stays within its window: at most SOC_0 + soc_warm_rise (+ regeneration)
+    assert traj.soc.iloc[:first].max() < 0.6 + r.soc_warm_rise + 0.01
 
 
 # --- the paper's ego trips (written by `snakemake all` on the paper config; CI runs it first) ---

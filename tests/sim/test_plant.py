@@ -1,14 +1,22 @@
 """Plant simulator: closed forms, balances, re-integration from the trajectory, limits."""
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 from scipy.integrate import solve_ivp
 
 from iptm.control.rule_based import RuleBasedController
 from iptm.sim.cycles import load_cycle
 from iptm.sim.plant import TRAJECTORY_COLUMNS, Command, simulate
 from iptm.vehicle import models as m
+
+
+# fitted values of the vehicle file read as plain yaml (independent of iptm.vehicle)
+RAW = yaml.safe_load((Path(__file__).resolve().parents[2] / "conf" / "vehicle" / "prius_2016.yaml").read_text())
+K_CL = RAW["thermal"]["k_coolant"]
+M_C = RAW["thermal"]["m_c_j_per_k"]
 
 
 class Fixed:
@@ -46,16 +54,17 @@ def test_bus_power_balance(udds_run, setup):
 
 
 def _coolant_rhs_by_hand(t_cl, fuel_gps, p_eng_w, v_mps, t_amb):
-    """Eq. 3 with the conf/vehicle values typed in, independent of iptm.vehicle: coolant share 0.5
-    of the waste heat, exhaust heat recirculation 0.5 * 0.85 of the exhaust share below 71 C fading
-    to 0 at 80 C, convection (15 + 1.5 v) W/K, radiator 2000 W/K above 88 C, heater
-    min(0.8 * 0.065 kg/s * 1006 J/kgK * (T_cl - T_amb)+, (55 + 0.065 * 1006) W/K * (22 - T_amb)+)."""
+    """Eq. 3 with the conf/vehicle values typed in, independent of iptm.vehicle: coolant share
+    K_CL of the waste heat (the rest leaves as exhaust), exhaust heat recirculation 0.5 * 0.85 of
+    the exhaust share below 71 C fading to 0 at 80 C, convection (15 + 1.5 v) W/K, radiator
+    2000 W/K above 88 C, heater min(0.8 * 0.065 kg/s * 1006 J/kgK * (T_cl - T_amb)+,
+    (55 + 0.065 * 1006) W/K * (22 - T_amb)+), capacity M_C."""
     waste = 43.0e6 * fuel_gps * 1e-3 - p_eng_w
     opened = min(max((t_cl - 71.0) / 9.0, 0.0), 1.0)
-    q_ehr = 0.5 * 0.85 * (1.0 - opened) * 0.5 * waste
+    q_ehr = 0.5 * 0.85 * (1.0 - opened) * (1.0 - K_CL) * waste
     q_air = (15.0 + 1.5 * v_mps) * (t_cl - t_amb) + 2000.0 * max(t_cl - 88.0, 0.0)
     q_heat = min(0.8 * 0.065 * 1006.0 * max(t_cl - t_amb, 0.0), (55.0 + 0.065 * 1006.0) * max(22.0 - t_amb, 0.0))
-    return (0.5 * waste + q_ehr - q_air - q_heat) / 70000.0
+    return (K_CL * waste + q_ehr - q_air - q_heat) / M_C
 
 
 def _reintegrate_coolant(t):
@@ -96,7 +105,7 @@ def test_heat_bookkeeping(udds_run, setup):
     and the flows sum to M C (T_end - T_0)."""
     h, t = udds_run.heat, udds_run.trajectory
     net = (h.q_fuel_j - h.p_eng_j - h.q_exh_j - h.q_air_j - h.q_heat_j).sum()
-    assert net == pytest.approx(70000.0 * (t.t_cl_c.iloc[-1] - t.t_cl_c.iloc[0]), rel=1e-9, abs=1e-3)
+    assert net == pytest.approx(M_C * (t.t_cl_c.iloc[-1] - t.t_cl_c.iloc[0]), rel=1e-9, abs=1e-3)
     assert np.allclose(h.q_fuel_j, 43.0e6 * t.fuel_gps.iloc[:-1].to_numpy() * 1e-3, rtol=1e-12)
     assert (h.q_ehr_j >= 0).all() and (h.q_heat_j >= 0).all()
 
@@ -139,7 +148,7 @@ def test_constant_power_discharge_closed_form(setup):
     res = simulate(veh, v, setup.conditions, setup.constraints,
                    Fixed(p_eng_w=0.0, engine_on=False), setup.plant)
     p_bat = res.trajectory.p_bat_w.iloc[0]
-    f = 81.3 + 2.94 * 15 + 0.307 * 225
+    f = 81.278 + 2.9398 * 15 + 0.30701 * 225
     assert p_bat == pytest.approx(f * 15 / 0.9 + 680.0)
     i = (216.0 - math.sqrt(216.0**2 - 4 * 0.42 * p_bat)) / (2 * 0.42)
     assert res.summary["soc_end"] == pytest.approx(0.6 - 200 * i / (6.5 * 3600), abs=1e-12)
@@ -153,7 +162,7 @@ def test_limits_never_exceeded(setup, cmd):
                    Fixed(**cmd), setup.plant)
     t = res.trajectory
     assert t.p_bat_w.max() <= 27000 + 1e-6 and t.p_bat_w.min() >= -25000 - 1e-6
-    assert t.p_eng_w.max() <= 73000 + 1e-6 and t.p_eng_w.min() >= 0
+    assert t.p_eng_w.max() <= 71000 + 1e-6 and t.p_eng_w.min() >= 0
     assert res.summary["plant_overrides"]  # the plant says when it overrode the controller
 
 
@@ -166,3 +175,43 @@ def test_bad_speed_trace_is_rejected(setup):
 def test_command_needs_exactly_one_request():
     with pytest.raises(ValueError, match="exactly one"):
         Command(p_bat_w=1.0, p_eng_w=2.0)
+
+
+def _oil_nu_by_hand(t_c):
+    """ASTM D341 through 45 mm2/s at 40 C and 8.5 at 100 C."""
+    y40, y100 = math.log10(math.log10(45.7)), math.log10(math.log10(9.2))
+    x40, x100 = math.log10(313.15), math.log10(373.15)
+    b = (y40 - y100) / (x100 - x40)
+    return 10 ** (10 ** (y40 + b * x40 - b * math.log10(t_c + 273.15))) - 0.7
+
+
+def _fuel_by_hand(p_eng_w, t_cl, t_cat):
+    """Engine-on fuel written out from the vehicle file: OOL table (idle 0.10 g/s at 0 W) times the
+    cold-oil friction and enrichment factors below 60 C, plus the catalyst-heating fuel below
+    250 C (full below 200 C)."""
+    e = RAW["engine"]
+    pk = [0.0] + [1e3 * x for x in e["ool_p_kw"]]
+    fuel = [0.10] + [x * b / 3600.0 for x, b in zip(e["ool_p_kw"], e["ool_bsfc_g_per_kwh"])]
+    te = min(t_cl, 60.0)
+    al = e["alpha"]
+    alpha = ((1 + 0.2 * ((_oil_nu_by_hand(te) / _oil_nu_by_hand(60.0)) ** al["viscosity_exponent"] - 1))
+             * (1 + al["enrichment_per_k"] * (60.0 - te)))
+    cat = e["catalyst_heating"]["extra_fuel_gps"] * min(max((250.0 - t_cat) / 50.0, 0.0), 1.0)
+    return alpha * float(np.interp(p_eng_w, pk, fuel)) + cat
+
+
+def test_baseline_cold_start_warm_up_against_independent_integration(setup, baseline_params):
+    """The baseline on a -7 C cold-start UDDS with heating: every engine-on step's fuel is the
+    hand-written cold-engine fuel at that step's T_cl and T_cat (so the catalyst-heating phase
+    pays its extra fuel and the penalty fades as the engine warms), and the coolant re-integrated
+    independently (solve_ivp of Eq. 3 by hand) from those inputs follows the plant's T_cl."""
+    cond = setup.conditions.model_copy(update={"t_amb_c": -7.0, "t_cl0_c": -7.0, "t_cat0_c": -7.0})
+    ctl = RuleBasedController(baseline_params, setup.vehicle, cond.soc0)
+    t = simulate(setup.vehicle, load_cycle("udds").v_mps.to_numpy()[:600], cond, setup.constraints, ctl,
+                 setup.plant).trajectory
+    on = t.iloc[:-1][t.engine_on.iloc[:-1]]
+    assert len(on) > 300 and (t["mode"].iloc[0] == "cat_heating")
+    hand = np.array([_fuel_by_hand(r.p_eng_w, r.t_cl_c, r.t_cat_c) for r in on.itertuples()])
+    assert np.allclose(on.fuel_gps.to_numpy(), hand, rtol=1e-9, atol=1e-12)
+    assert (t.fuel_gps[~t.engine_on] == 0).all()
+    assert np.max(np.abs(_reintegrate_coolant(t) - t.t_cl_c.to_numpy())) < 1e-4

@@ -1,11 +1,20 @@
 """Vehicle models against hand computations from SPEC section 2 and the paper's Appendix."""
 import math
+from pathlib import Path
 
 import casadi as ca
 import numpy as np
 import pytest
+import yaml
 
 from iptm.vehicle import models as m
+
+# the vehicle file read as plain yaml (the fitted values change with a re-fit; the formulas below
+# are typed in independently of iptm.vehicle)
+RAW = yaml.safe_load((Path(__file__).resolve().parents[2] / "conf" / "vehicle" / "prius_2016.yaml").read_text())
+N_EXP = RAW["engine"]["alpha"]["viscosity_exponent"]
+E_PER_K = RAW["engine"]["alpha"]["enrichment_per_k"]
+CAT_FUEL = RAW["engine"]["catalyst_heating"]["extra_fuel_gps"]
 
 
 def test_catalyst_derivative_engine_on_hand_computed(vehicle):
@@ -47,9 +56,11 @@ def test_catalyst_never_below_ambient_when_parked(vehicle):
 
 def test_road_load_power_at_constant_speed(vehicle):
     v = 20.0
-    force = 81.3 + 2.94 * v + 0.307 * v**2  # 262.9 N
-    assert force == pytest.approx(262.9)
-    assert m.wheel_power_w(vehicle, v, v) == pytest.approx(force * v, rel=1e-12)
+    # EPA target coefficients 18.272 lbf, 0.29545 lbf/mph, 0.013793 lbf/mph^2 in SI: 262.9 N at 20 m/s
+    lbf, mph = 4.4482216152605, 0.44704
+    force = 18.272 * lbf + 0.29545 * lbf / mph * v + 0.013793 * lbf / mph**2 * v**2
+    assert force == pytest.approx(262.88, abs=0.01)
+    assert m.wheel_power_w(vehicle, v, v) == pytest.approx(force * v, rel=1e-4)
     p_trac, friction = m.traction_power_w(vehicle, force * v)
     assert p_trac == pytest.approx(force * v / 0.9) and friction == 0.0
 
@@ -57,12 +68,12 @@ def test_road_load_power_at_constant_speed(vehicle):
 def test_wheel_power_is_kinetic_energy_change_plus_losses(vehicle):
     # 0 -> 10 m/s in 1 s: m a v_mid + F(v_mid) v_mid with v_mid = 5
     p = m.wheel_power_w(vehicle, 0.0, 10.0)
-    assert p == pytest.approx(0.5 * 1530 * 100 + (81.3 + 2.94 * 5 + 0.307 * 25) * 5)
+    assert p == pytest.approx(0.5 * 1530.9 * 100 + (81.278 + 2.9398 * 5 + 0.30701 * 25) * 5, rel=1e-12)
 
 
 def test_regen_limited_by_mg2_rest_friction(vehicle):
     p_trac, friction = m.traction_power_w(vehicle, -100e3)
-    regen_wheel = 60e3 / 0.9
+    regen_wheel = 53e3 / 0.9
     assert p_trac == pytest.approx(-0.9 * regen_wheel)
     assert friction == pytest.approx(100e3 - regen_wheel)
 
@@ -95,15 +106,50 @@ def test_oil_viscosity_walther_hand_values(vehicle):
     assert 500 < _oil_nu_by_hand(-7.0) < 620
 
 
+def _alpha_by_hand(t):
+    """Friction of cold oil times warm-up enrichment, typed in: 1 at and above 60 C."""
+    te = min(t, 60.0)
+    friction = 1 + 0.2 * ((_oil_nu_by_hand(te) / _oil_nu_by_hand(60.0)) ** N_EXP - 1)
+    return friction * (1 + E_PER_K * (60.0 - te))
+
+
 def test_alpha_cold_penalty_hand_values(vehicle):
-    nu60 = _oil_nu_by_hand(60.0)
-    for t in (-20.0, -7.0, 20.0, 40.0):
-        expected = 1 + 0.2 * ((_oil_nu_by_hand(t) / nu60) ** 0.24 - 1)
-        assert m.alpha(vehicle, t) == pytest.approx(expected, rel=1e-9)
+    for t in (-20.0, -7.0, 20.0, 40.0, 59.0):
+        assert m.alpha(vehicle, t) == pytest.approx(_alpha_by_hand(t), rel=1e-9)
     assert m.alpha(vehicle, 60.0) == pytest.approx(1.0)
     assert m.alpha(vehicle, 90.0) == pytest.approx(1.0)
-    # rough magnitudes: ~23 % more fuel at -7 C, ~9 % at 20 C
-    assert 1.20 < m.alpha(vehicle, -7.0) < 1.27 and 1.07 < m.alpha(vehicle, 20.0) < 1.11
+    # the oil-friction factor alone with Shayler's exponent 0.24 is ~23 % at -7 C, ~9 % at 20 C
+    # (the prior of the fit); the fitted curve is at least that cold penalty
+    shayler = 1 + 0.2 * ((_oil_nu_by_hand(-7.0) / _oil_nu_by_hand(60.0)) ** 0.24 - 1)
+    assert 1.20 < shayler < 1.27
+    assert m.alpha(vehicle, -7.0) > 1.2 and m.alpha(vehicle, 20.0) > 1.05
+
+
+def test_catalyst_heating_fuel_hand_values_monotone_continuous(vehicle):
+    """Full extra fuel at and below light-off - band (250 - 50 C), none at and above 250 C, linear
+    between; non-increasing and without jumps in T_cat."""
+    f = lambda t: float(m.catalyst_heating_fuel_gps(vehicle, t))  # noqa: E731
+    assert f(-7.0) == pytest.approx(CAT_FUEL) and f(200.0) == pytest.approx(CAT_FUEL)
+    assert f(225.0) == pytest.approx(0.5 * CAT_FUEL) and f(250.0) == 0.0 and f(600.0) == 0.0
+    t = np.linspace(-20.0, 400.0, 42001)
+    q = np.asarray(m.catalyst_heating_fuel_gps(vehicle, t))
+    d = np.diff(q)
+    assert np.all(d <= 1e-15) and np.max(np.abs(d)) <= CAT_FUEL / 50.0 * 0.01 + 1e-12
+
+
+def test_fuel_rate_monotone_and_continuous_in_both_states(vehicle):
+    """At a fixed engine power the cold-engine fuel never rises as either state warms, and a
+    0.05 K step in either changes it by less than 0.1 %."""
+    tcl = np.linspace(-20.0, 100.0, 2401)[:, None]
+    tcat = np.linspace(-20.0, 400.0, 8401)[None, :][:, ::20]
+    for p_eng in (0.0, 8e3, 30e3):
+        f = np.asarray(m.fuel_rate_gps(vehicle, p_eng, tcl, 1.0, t_cat_c=tcat))
+        assert np.all(np.diff(f, axis=0) <= 1e-12) and np.all(np.diff(f, axis=1) <= 1e-12)
+        assert np.max(np.abs(np.diff(f, axis=0)) / f[1:]) < 1e-3
+    # the T_cat argument is what adds the catalyst-heating fuel, and only with the engine on
+    base = float(m.fuel_rate_gps(vehicle, 8e3, 20.0, 1.0))
+    assert float(m.fuel_rate_gps(vehicle, 8e3, 20.0, 1.0, t_cat_c=20.0)) == pytest.approx(base + CAT_FUEL)
+    assert float(m.fuel_rate_gps(vehicle, 8e3, 20.0, 0.0, t_cat_c=20.0)) == 0.0
 
 
 def test_alpha_continuous_and_monotone_on_minus20_to_100(vehicle):
@@ -183,6 +229,8 @@ def test_soc_derivative_sign_and_closed_form(vehicle):
     (m.catalyst_derivative, (320.0, -7.0, 12.0, 250.0, 100.0, 1.0)),
     (m.catalyst_derivative, (20.0, -7.0, 12.0, 0.0, 0.0, 0.0)),
     (m.alpha, (-12.0,)),
+    (m.catalyst_heating_fuel_gps, (215.0,)),
+    (lambda p, pe, tcl, on, tcat: m.fuel_rate_gps(p, pe, tcl, on, t_cat_c=tcat), (5e3, 20.0, 1.0, 120.0)),
     (m.heater_heat_w, (35.0, -7.0)),
     (m.coolant_derivative, (45.0, -7.0, 12.0, 12e3, 0.8)),
 ])
@@ -194,6 +242,11 @@ def test_casadi_and_numpy_give_the_same_values(vehicle, fn, args):
 
 
 def test_smooth_variants_converge_to_true_switching(vehicle):
+    for eps in (1.0, 0.1):
+        for t in (100.0, 210.0, 240.0, 300.0):
+            err = abs(float(m.catalyst_heating_fuel_gps(vehicle, t, smooth=eps)) - float(m.catalyst_heating_fuel_gps(vehicle, t)))
+            assert err <= CAT_FUEL * eps / 50.0 + 1e-12
+        assert abs(float(m.alpha(vehicle, 30.0, smooth=eps)) - float(m.alpha(vehicle, 30.0))) < 1e-6
     for eps in (100.0, 10.0):
         err = abs(float(m.fuel_rate_warm_gps(vehicle, 10e3, smooth=eps)) - 10 * 220 / 3600)
         assert err < 1e-5 * eps

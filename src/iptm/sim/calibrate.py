@@ -12,9 +12,11 @@ Method (every number in conf/calibration/default.yaml, ``fit`` and ``targets``):
   (residual / tol)^2, plus sum over the parameters of ((value - prior) / sigma)^2. Residuals are
   those of :mod:`iptm.sim.calibration` (relative for composites, absolute for bag ratios, the
   shortfall below the bound for the warm-up), each scaled by its target's tolerance.
-- Search: Nelder-Mead (scipy) in prior-sigma units from the priors, within the bounds;
-  deterministic. Each evaluation runs the procedures the fitted targets need on the plant with the
-  rule-based baseline of conf/baseline (4-bag FTP at 75 F and 20 F, the -7 C warm-up UDDS).
+- Search: bounded least squares (scipy ``least_squares``, trust-region reflective, forward
+  differences of ``diff_step`` prior sigmas) on the stacked scaled residuals, from the vehicle
+  file's current values; deterministic. Each evaluation runs the procedures the fitted targets
+  need on the plant with the rule-based baseline of conf/baseline (4-bag FTP at 75 F and at 20 F,
+  whose cold start gives the warm-up).
 - Result: the fitted values rounded to ``fit.significant_digits``; then every procedure runs once
   more at the rounded values, and every target (fitted, held out, check) is reported with its
   residual. ``--write`` puts the values into the vehicle file (the keys' lines; a block at its end
@@ -34,12 +36,12 @@ import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable, Mapping
+from typing import Any, Mapping
 
 import numpy as np
 import pandas as pd
 import yaml
-from scipy.optimize import minimize
+from scipy.optimize import least_squares
 
 from iptm.config import load_config, validate_group
 from iptm.control.tune_baseline import write_values
@@ -138,50 +140,72 @@ class Fitter:
         return ev
 
 
-def nelder_mead(fun: Callable[[np.ndarray], float], lo: np.ndarray, hi: np.ndarray, step: float,
-                max_evaluations: int, xatol: float, fatol: float) -> np.ndarray:
-    """Bounded Nelder-Mead from the origin with an initial simplex of ``step`` along each axis
-    (clipped into the bounds); returns the best point."""
-    n = len(lo)
-    x0 = np.clip(np.zeros(n), lo, hi)
-    simplex = [x0]
-    for i in range(n):
-        x = x0.copy()
-        x[i] = x[i] + step if x[i] + step <= hi[i] else x[i] - step
-        simplex.append(x)
-    res = minimize(fun, x0, method="Nelder-Mead", bounds=list(zip(lo, hi)),
-                   options={"initial_simplex": np.array(simplex), "maxfev": max_evaluations,
-                            "xatol": xatol, "fatol": fatol})
-    return np.asarray(res.x, float)
+def scaled_residuals(fitter: "Fitter", ev: FitEvaluation) -> np.ndarray:
+    """The stacked residual vector whose squared norm is the objective: fitted targets over their
+    tolerance, then the parameters' distances from their priors in sigmas."""
+    data = [ev.residuals[k] / fitter.cal.targets[k].tol for k in fitter.fitted]
+    prior = [(ev.values[k] - p.prior) / p.sigma for k, p in fitter.fit.parameters.items()]
+    return np.array(data + prior, float)
 
 
 def run_fit(fitter: Fitter) -> dict[str, float]:
-    """Nelder-Mead in prior-sigma units; returns the fitted values rounded as configured."""
+    """Bounded least squares in prior-sigma units from the current values; returns the best
+    evaluated values, rounded as configured."""
     prm = fitter.fit.parameters
     mu = np.array([p.prior for p in prm.values()])
     sd = np.array([p.sigma for p in prm.values()])
     lo = (np.array([p.lo for p in prm.values()]) - mu) / sd
     hi = (np.array([p.hi for p in prm.values()]) - mu) / sd
+    start = np.array([float(get_path(fitter.cfg["vehicle"], k)) for k in prm])
+    z0 = np.clip((start - mu) / sd, lo, hi)
 
     def values_of(z):
         return {k: float(np.clip(m_ + s_ * zi, p.lo, p.hi)) for (k, p), m_, s_, zi in zip(prm.items(), mu, sd, z)}
 
-    cache: dict[tuple, float] = {}
+    cache: dict[tuple, np.ndarray] = {}
 
     def fun(z):
-        key = tuple(np.round(z, 12))
+        key = tuple(np.round(z, 10))
         if key not in cache:
-            cache[key] = fitter.evaluate(values_of(z)).objective
+            if len(fitter.evaluations) >= fitter.fit.max_evaluations:
+                raise _BudgetSpent
+            cache[key] = scaled_residuals(fitter, fitter.evaluate(values_of(z)))
         return cache[key]
 
     f = fitter.fit
-    print(f"fit {', '.join(fitter.keys)} to {', '.join(fitter.fitted)} (Nelder-Mead, at most "
+
+    def jac(z):
+        """Forward differences with an absolute step of diff_step sigmas (backward at an upper
+        bound): the targets are step-wise at small scales, so the step must be large."""
+        r0 = fun(z)
+        cols = []
+        for i in range(len(z)):
+            h = f.diff_step if z[i] + f.diff_step <= hi[i] else -f.diff_step
+            zi = z.copy()
+            zi[i] += h
+            cols.append((fun(zi) - r0) / h)
+        return np.column_stack(cols)
+
+    print(f"fit {', '.join(fitter.keys)} to {', '.join(fitter.fitted)} (least squares, at most "
           f"{f.max_evaluations} evaluations)", file=fitter.out)
     print("   # " + " ".join(f"{k.rsplit('.', 1)[-1][:10]:>10s}" for k in fitter.keys), file=fitter.out)
-    z = nelder_mead(fun, lo, hi, f.initial_step, f.max_evaluations, f.xatol, f.fatol)
+    # start at least one difference step inside the bounds: the trust-region-reflective scaling
+    # stalls a variable that starts on its bound
+    z0 = np.minimum(np.maximum(z0, lo + f.diff_step), hi - f.diff_step)
+    try:
+        least_squares(fun, z0, jac=jac, bounds=(lo, hi), method="trf", x_scale=1.0,
+                      xtol=f.xtol, ftol=f.ftol, gtol=1e-8)
+    except _BudgetSpent:
+        print(f"evaluation budget ({f.max_evaluations}) spent", file=fitter.out)
     best = min(fitter.evaluations, key=lambda e: e.objective)   # the optimiser's last point may not be it
-    del z
-    return {k: round_sig(v, f.significant_digits) for k, v in best.values.items()}
+    # snap to a thousandth of a sigma (a value the optimiser kept a hair inside its bound lands on
+    # it), then round to the configured significant digits
+    return {k: round_sig(round(v / (1e-3 * prm[k].sigma)) * 1e-3 * prm[k].sigma, f.significant_digits)
+            for k, v in best.values.items()}
+
+
+class _BudgetSpent(Exception):
+    pass
 
 
 def fit_table(fitter: Fitter, values: Mapping[str, float], table: pd.DataFrame) -> pd.DataFrame:

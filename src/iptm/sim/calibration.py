@@ -11,7 +11,9 @@ ours vs public with its residual. The parameters are fitted to these targets by
   energy change is in the note). The 20 F test runs with heating on and the 20 F target road load.
 - Bag ratio: fuel of bag 1 over bag 3 (the same 505 s, cold vs hot start), raw as EPA's bags.
 - HWFET and US06: a prep run from a soak at the test temperature, then the test from its end.
-- Warm-up: T_cl along a cold-start UDDS at -7 C with heating, at the configured distances.
+- Warm-up: T_cl along the 20 F FTP's cold-start UDDS (bags 1-2, heating on) at the configured
+  distances; the target is the coolant at ``warmup_miles``. Beside it, for the report, the same
+  cold start with the engine held at fixed loads (the thermal model without the baseline).
 """
 from __future__ import annotations
 
@@ -55,7 +57,6 @@ class CycleTest(Strict):
 
 
 class WarmupSettings(Strict):
-    t_amb_c: float = Field(ge=-40, le=50)
     miles: list[float] = Field(min_length=1)
     reference_loads_kw: list[float] = Field(default_factory=list)
 
@@ -142,9 +143,9 @@ class FitConfig(Strict):
     """Settings of iptm.sim.calibrate (its docstring describes the method)."""
     parameter_list: list[FitParameter] = Field(min_length=1)
     max_evaluations: int = Field(ge=1, le=5000)
-    initial_step: float = Field(gt=0)          # initial simplex edge, in prior sigmas
-    xatol: float = Field(gt=0)                 # stop: simplex size, in prior sigmas ...
-    fatol: float = Field(gt=0)                 # ... and objective spread
+    diff_step: float = Field(gt=0, le=2)       # forward-difference step, in prior sigmas
+    xtol: float = Field(gt=0)                  # stop: parameter step, in prior sigmas ...
+    ftol: float = Field(gt=0)                  # ... or relative objective change
     significant_digits: int = Field(ge=1, le=10)
 
     @model_validator(mode="after")
@@ -217,8 +218,10 @@ def public_targets(pub: PublicData) -> dict[str, tuple[float, float, float, str]
     return {
         "ftp_75f_mpg": stat([r.fe_mpg for r in pub.ftp_75f], f"{src}: FTP {rows(pub.ftp_75f)}"),
         "ftp_20f_mpg": stat([r.fe_mpg for r in pub.ftp_20f], f"{src}: Cold CO {rows(pub.ftp_20f)}"),
-        "bag_ratio_75f": stat([bag_ratio_of_row(r) for r in pub.ftp_75f], f"{src}: FE bag 3 / bag 1, {rows(pub.ftp_75f)}"),
-        "bag_ratio_20f": stat([bag_ratio_of_row(r) for r in pub.ftp_20f], f"{src}: FE bag 3 / bag 1, {rows(pub.ftp_20f)}"),
+        "bag_ratio_75f": stat([bag_ratio_of_row(r) for r in pub.ftp_75f],
+                              f"{src}: FE bag 3 / bag 1, {rows(pub.ftp_75f)}"),
+        "bag_ratio_20f": stat([bag_ratio_of_row(r) for r in pub.ftp_20f],
+                              f"{src}: FE bag 3 / bag 1, {rows(pub.ftp_20f)}"),
         "hwfet_mpg": stat([r.fe_mpg for r in pub.hwfet], f"{src}: HWFE {rows(pub.hwfet)}"),
         "us06_mpg": stat([r.fe_mpg for r in pub.us06], f"{src}: US06 {rows(pub.us06)}"),
         "warmup_t_cl_c": (pub.warmup_t_cl_c, pub.warmup_t_cl_c, pub.warmup_t_cl_c, pub.warmup_source),
@@ -327,14 +330,13 @@ def run_cycle_test(p: VehicleParams, base: RuleBasedParams, cons: Constraints, p
             "engine_on_ratio": float(res.trajectory.engine_on.to_numpy()[:-1].mean())}
 
 
-def run_warmup(p: VehicleParams, base: RuleBasedParams, cons: Constraints, plant: PlantSettings,
-               c: CalibrationConfig, reference: bool = True) -> dict[str, Any]:
-    """Cold-start UDDS at the warm-up ambient with heating: T_cl at the configured distances, the
-    baseline's warm-up mode and where it ends; with ``reference`` also the engine held at fixed loads."""
+def warmup_of(p: VehicleParams, cons: Constraints, plant: PlantSettings, c: CalibrationConfig,
+              ftp20: dict[str, Any], reference: bool = True) -> dict[str, Any]:
+    """The warm-up of the 20 F FTP's cold start (bags 1-2, heating on, the cold road load): T_cl at
+    the configured distances, the baseline's warm-up mode and where it ends; with ``reference``
+    also the same cold start with the engine held at fixed loads."""
     w = c.warmup
-    v = load_cycle("udds").v_mps.to_numpy(float)
-    cond = _conditions(w.t_amb_c, c.ftp.soc0, w.t_amb_c, w.t_amb_c, True)
-    tr = simulate(p, v, cond, cons, RuleBasedController(base, p, c.ftp.soc0), plant).trajectory
+    tr = ftp20["trace12"]
     miles = tr.pos_m.to_numpy() / M_PER_MILE
     dists = sorted(set(w.miles) | {c.public.warmup_miles})
     at = {d: float(np.interp(d, miles, tr.t_cl_c.to_numpy())) for d in dists}
@@ -343,10 +345,15 @@ def run_warmup(p: VehicleParams, base: RuleBasedParams, cons: Constraints, plant
     exit_k = int(np.argmin(warm)) if not warm.all() else None
     first_mile = tr.pos_m.to_numpy()[:-1] < M_PER_MILE
     refs = {}
-    for pk in (w.reference_loads_kw if reference else []):
-        rt = simulate(p, v, cond, cons, _HoldEngine(pk * 1e3), plant).trajectory
-        refs[pk] = {"trace": rt, "t_cl_at_miles": {
-            d: float(np.interp(d, rt.pos_m.to_numpy() / M_PER_MILE, rt.t_cl_c.to_numpy())) for d in dists}}
+    if reference:
+        v = load_cycle("udds").v_mps.to_numpy(float)
+        t_amb = c.ftp.t_cold_c
+        cond = _conditions(t_amb, c.ftp.soc0, t_amb, t_amb, True)
+        pc = with_road_load(p, c.ftp.cold_road_load)
+        for pk in w.reference_loads_kw:
+            rt = simulate(pc, v, cond, cons, _HoldEngine(pk * 1e3), plant).trajectory
+            refs[pk] = {"trace": rt, "t_cl_at_miles": {
+                d: float(np.interp(d, rt.pos_m.to_numpy() / M_PER_MILE, rt.t_cl_c.to_numpy())) for d in dists}}
     return {"trace": tr, "t_cl_at_miles": at, "reference": refs,
             "exit_s": None if exit_k is None else float(tr.t_s.iloc[exit_k]),
             "exit_miles": None if exit_k is None else float(miles[exit_k]),
@@ -378,16 +385,16 @@ def fastsim_bsfc_g_per_kwh(c: CalibrationConfig, lhv_j_per_kg: float, p_kw) -> n
 
 def procedures_for(c: CalibrationConfig, roles: set[str]) -> set[str]:
     """The procedures the targets of these roles need (``ftp75``, ``ftp20``, ``hwfet``, ``us06``,
-    ``warmup``)."""
+    the 20 F FTP also gives the warm-up)."""
     need = {"ftp_75f_mpg": "ftp75", "bag_ratio_75f": "ftp75", "ftp_20f_mpg": "ftp20", "bag_ratio_20f": "ftp20",
-            "hwfet_mpg": "hwfet", "us06_mpg": "us06", "warmup_t_cl_c": "warmup"}
+            "hwfet_mpg": "hwfet", "us06_mpg": "us06", "warmup_t_cl_c": "ftp20"}
     return {need[k] for k, t in c.targets.items() if t.role in roles}
 
 
 def run_procedures(p: VehicleParams, base: RuleBasedParams, cons: Constraints, plant: PlantSettings,
                    c: CalibrationConfig, which: set[str] | None = None, reference: bool = True) -> dict[str, Any]:
-    """Run the named procedures (all by default)."""
-    which = {"ftp75", "ftp20", "hwfet", "us06", "warmup"} if which is None else which
+    """Run the named procedures (all by default); the warm-up comes with the 20 F FTP."""
+    which = {"ftp75", "ftp20", "hwfet", "us06"} if which is None else which
     runs: dict[str, Any] = {}
     if "ftp75" in which:
         runs["ftp75"] = run_ftp75(p, base, cons, plant, c, c.ftp.t_warm_c, heating=False)
@@ -398,8 +405,8 @@ def run_procedures(p: VehicleParams, base: RuleBasedParams, cons: Constraints, p
         runs["hwfet"] = run_cycle_test(p, base, cons, plant, c, "hwfet", c.hwfet)
     if "us06" in which:
         runs["us06"] = run_cycle_test(p, base, cons, plant, c, "us06", c.us06)
-    if "warmup" in which:
-        runs["warmup"] = run_warmup(p, base, cons, plant, c, reference)
+    if "ftp20" in runs:
+        runs["warmup"] = warmup_of(p, cons, plant, c, runs["ftp20"], reference)
     return runs
 
 
@@ -431,8 +438,8 @@ _LABELS = {
 
 def target_label(key: str, c: CalibrationConfig) -> tuple[str, str]:
     if key == "warmup_t_cl_c":
-        return (f"T_cl {c.public.warmup_miles:g} mi into a cold-start UDDS at {c.warmup.t_amb_c:g} C, "
-                "heating on, baseline", "C")
+        return (f"T_cl {c.public.warmup_miles:g} mi into the 20 F cold start (UDDS, heating on), "
+                "baseline", "C")
     return _LABELS[key]
 
 
@@ -481,8 +488,9 @@ def calibration_table(p: VehicleParams, runs: dict[str, Any], c: CalibrationConf
     if "warmup" in runs:
         wu = runs["warmup"]
         for d, tcl in wu["t_cl_at_miles"].items():
-            ref = ", ".join(f"engine held at {pk:g} kW: {r['t_cl_at_miles'][d]:.1f} C" for pk, r in wu["reference"].items())
-            row(f"T_cl after {d:g} mi, cold-start UDDS at {c.warmup.t_amb_c:g} C", "C", tcl, note=ref)
+            ref = ", ".join(f"engine held at {pk:g} kW: {r['t_cl_at_miles'][d]:.1f} C"
+                            for pk, r in wu["reference"].items())
+            row(f"T_cl after {d:g} mi of the 20 F cold start", "C", tcl, note=ref)
     pts = c.public.bsfc_points_kw
     for pk, ob, fb in zip(pts, ool_bsfc_g_per_kwh(p, pts), fastsim_bsfc_g_per_kwh(c, p.engine.lhv_j_per_kg, pts)):
         row(f"OOL BSFC at {pk:g} kW", "g/kWh", float(ob), float(fb),
@@ -509,12 +517,13 @@ def calibrate(p: VehicleParams, base: RuleBasedParams, cons: Constraints, plant:
 
 def markdown_table(table: pd.DataFrame) -> str:
     """The targets of the calibration table as a markdown table (what the README quotes)."""
-    t = table[table.target != ""]
-    lines = ["| target | role | ours | public (range) | residual | tolerance | within |", "|---|---|---|---|---|---|---|"]
-    for r in t.itertuples():
-        rng = "" if r.public_low == r.public_high else f" ({r.public_low:.{_dec(r.unit)}f}-{r.public_high:.{_dec(r.unit)}f})"
-        res = f"{100 * r.residual:+.1f} %" if r.tolerance.endswith("%") else f"{r.residual:+.{_dec(r.unit)}f}"
-        lines.append(f"| {r.quantity} | {r.role} | {r.ours:.{_dec(r.unit)}f} | {r.public:.{_dec(r.unit)}f}{rng} | "
+    lines = ["| target | role | ours | public (range) | residual | tolerance | within |",
+             "|---|---|---|---|---|---|---|"]
+    for r in table[table.target != ""].itertuples():
+        d = _dec(r.unit)
+        rng = "" if r.public_low == r.public_high else f" ({r.public_low:.{d}f}-{r.public_high:.{d}f})"
+        res = f"{100 * r.residual:+.1f} %" if r.tolerance.endswith("%") else f"{r.residual:+.{d}f}"
+        lines.append(f"| {r.quantity} | {r.role} | {r.ours:.{d}f} | {r.public:.{d}f}{rng} | "
                      f"{res} | {r.tolerance} | {'yes' if r.within else 'no'} |")
     return "\n".join(lines)
 
