@@ -18,22 +18,25 @@ t_cl_cold_start_c: 40.0  # a warm-up that begins below this coolant temperature 
 p_cat_heat_w: 0.0     # engine load while heating the catalyst (T_cat < t_cat_on_c): zero-load idle, the
                       # ignition retarded (Gen-3 warm-up stage S1a: "the engine does not have enough
                       # power to drive Prius or charge battery", PriusChat "Gen3 warming up stages")
-p_warm_w: 10000.0     # warm-up engine load on the OOL once the catalyst is lit
-soc_warm_rise: 0.05    # after a cold start the warm-up load charges the pack up to SOC_0 + this (a
+p_warm_w: 14000.0     # warm-up engine load on the OOL once the catalyst is lit
+soc_warm_rise: 0.1    # after a cold start the warm-up load charges the pack up to SOC_0 + this (a
                        # production hybrid charges within its window while warming up)
 soc_warm_band: 0.005   # ... the charge fading out over this band below that ceiling (no chatter); a
                        # warm-up on a warm engine charges only up to SOC_0 + this
 # --- tuning result (written by iptm.control.tune_baseline) ---
 # command: python -m iptm.control.tune_baseline --write
-# date: 2026-12-14 23:03 UTC
-# objective: SOC-corrected fuel per km, EPA 55/45 UDDS/HWFET, mean of -7 C (heating) and 24 C,
-#   subject to charge sustaining (conf/tune_baseline.yaml); coordinate grid search, 76 points
-# result: 23.102 g/km, feasible: True; values above: p_warm_w=10000 t_cl_exit_c=51 soc_warm_band=0.008 k_soc_w=400000 p_on_w=6000 p_eng_min_w=10000 t_cat_exit_c=275
+# date: 2026-12-17 05:45 UTC
+# objective: SOC-corrected fuel per km, EPA 55/45 UDDS/HWFET, UDDS 0.43 cold start / 0.57 warm,
+#   mean of -7 C (heating) and 24 C, subject to charge sustaining and the -7 C warm-up exit
+#   (conf/tune_baseline.yaml); coordinate grid search, 52 points
+# result: 24.424 g/km, feasible: True; values above: p_warm_w=14000 t_cl_exit_c=51 soc_warm_rise=0.1 k_soc_w=400000 p_on_w=6000 p_eng_min_w=10000 t_cat_exit_c=275
 #
-# | cycle | ambient | fuel g | SOC-corrected g | g/km | SOC/SOC_0 - 1 before final stop | SOC_end/SOC_0 - 1 | J1711 NEC / fuel energy | engine on | warm-up share | charge sustaining |
+# | cycle | ambient | fuel g | SOC-corrected g | g/km | SOC/SOC_0 - 1 before final stop | SOC_end/SOC_0 - 1 | J1711 NEC / fuel energy | engine on | warm-up share | constraints met |
 # |---|---|---|---|---|---|---|---|---|---|
-# | udds | winter | 313.7 | 308.0 | 25.69 | +0.89 % | +2.57 % | +0.58 % | 0.61 | 0.47 | yes |
-# | hwfet | winter | 404.4 | 388.3 | 23.52 | -0.00 % | +7.84 % | +1.37 % | 0.72 | 0.01 | yes |
-# | udds | mild | 247.8 | 243.3 | 20.29 | +0.64 % | +2.14 % | +0.61 % | 0.25 | 0.01 | yes |
-# | hwfet | mild | 395.6 | 378.9 | 22.96 | +0.01 % | +8.11 % | +1.45 % | 0.71 | 0.01 | yes |
+# | udds | winter | 312.5 | 307.5 | 25.64 | +0.87 % | +2.27 % | +0.51 % | 0.58 | 0.42 | yes |
+# | hwfet | winter | 405.0 | 388.9 | 23.56 | -0.00 % | +7.84 % | +1.37 % | 0.72 | 0.01 | yes |
+# | udds | winter-cold | 411.9 | 406.5 | 33.90 | +0.87 % | +2.27 % | +0.39 % | 0.89 | 0.88 | yes |
+# | udds | mild | 248.4 | 244.0 | 20.35 | +0.64 % | +2.15 % | +0.61 % | 0.25 | 0.01 | yes |
+# | hwfet | mild | 396.0 | 379.3 | 22.98 | +0.01 % | +8.12 % | +1.45 % | 0.71 | 0.01 | yes |
+# | udds | mild-cold | 281.7 | 277.4 | 23.14 | +0.56 % | +2.07 % | +0.52 % | 0.29 | 0.08 | yes |
 # --- end of tuning result ---

@@ -160,8 +160,10 @@ def test_warmup_from_a_cold_start_reaches_its_exit_temperatures(baseline_params,
     charge = np.array([ctl.warmup_charge_w(x) for x in w.soc])
     low = w[(charge > w.p_trac_w + st.vehicle.aux.base_w + 800) & (w.p_trac_w >= 0)]
     assert len(low) > 10 and (low.p_bat_w < 0).all()
-    # the warm-up charge stays within its window: at most SOC_0 + soc_warm_rise (+ regeneration)
-    assert traj.soc.iloc[:first].max() < 0.6 + r.soc_warm_rise + 0.01
+    # the engine charges the pack only within its window: never above SOC_0 + soc_warm_rise
+    # (braking may regenerate beyond it)
+    engine_charging = w[(w.p_trac_w >= 0) & (w.p_bat_w < 0)]
+    assert engine_charging.soc.max() <= 0.6 + r.soc_warm_rise + 1e-3
 
 
 # --- the paper's ego trips (written by `snakemake all` on the paper config; CI runs it first) ---

@@ -18,8 +18,10 @@ Method (conf/tune_baseline.yaml holds every number):
   ``soc_rel_before_final_stop`` at the start of every cycle's final deceleration to rest, and SAE
   J1711's charge balance (|net battery energy change| <= 1 % of the fuel energy) at the end of the
   cycles listed (why both: conf/tune_baseline.yaml); the cold-start UDDS at the
-  ``warmup_exit_ambients`` must leave the warm-up mode. An infeasible point is printed but never
-  chosen.
+  ``warmup_exit_ambients`` must leave the warm-up mode and, with ``warmup_target``, deliver the
+  production warm-up of conf/calibration (coolant at or above ~40 C 1.5 mi into the 20 F cold
+  start: owners' logs; a fuel-only objective would warm up less than production cars do, which
+  also heat the cabin and defrost). An infeasible point is printed but never chosen.
 - Search: coordinate search over grids (``stages``): a full grid over each stage's keys, the
   others held at the best feasible point so far, starting from conf/baseline/. Deterministic; about
   70 points x 4 runs, a few minutes on one core.
@@ -38,6 +40,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Mapping
 
+import numpy as np
 import yaml
 from pydantic import Field, ValidationError, model_validator
 
@@ -65,6 +68,7 @@ class TuneConstraints(Strict):
     nec_fuel_energy_rel: float = Field(gt=0, lt=1)
     nec_cycles: list[str]
     warmup_exit_ambients: list[str] = Field(default_factory=list)
+    warmup_target: bool = False   # ... whose cold start must also meet conf/calibration's warm-up target
 
 
 class ColdStart(Strict):
@@ -154,12 +158,17 @@ class Tuner:
                 if cold:
                     cond.update(t_cl0_c=amb.t_amb_c, t_cat0_c=amb.t_amb_c)
                 self.setups[(name, cold)] = PlantSetup.from_config({**cfg, "conditions": cond})
+        # the production warm-up the cold starts at warmup_exit_ambients must deliver: coolant at or
+        # above public.warmup_t_cl_c this far into the cold start (conf/calibration, owners' logs)
+        pub = cfg["calibration"]["public"]
+        self.warmup_target = (float(pub["warmup_miles"]) * 1609.344, float(pub["warmup_t_cl_c"]))
         self.evaluations: list[Evaluation] = []
 
     def evaluate(self, params: Mapping[str, float]) -> Evaluation:
         """Every run: the warm-start ones must be charge sustaining; a cold start is scored on its
         SOC-corrected fuel (its warm-up charge is spent after it, as in the FTP's hot bags), and
-        at ``warmup_exit_ambients`` its cold-start UDDS must reach the warm-up exit."""
+        at ``warmup_exit_ambients`` its cold-start UDDS must reach the warm-up exit (and, with
+        ``warmup_target``, the coolant of the calibration's warm-up target)."""
         prm: RuleBasedParams = validate_group("baseline", {**self.base, **params})
         c = self.tune.constraints
         cold_cycles = self.tune.cold_start.cycles if self.tune.cold_start else []
@@ -178,6 +187,9 @@ class Tuner:
                 warm_modes = mode.isin(["warmup", "cat_heating"])
                 if cold:
                     ok = amb not in c.warmup_exit_ambients or not bool(warm_modes.all())
+                    if ok and c.warmup_target and amb in c.warmup_exit_ambients:
+                        at_m, t_min = self.warmup_target
+                        ok = float(np.interp(at_m, traj["pos_m"], traj["t_cl_c"])) >= t_min
                 else:
                     ok = abs(fd_rel) <= c.soc_rel_before_final_stop + 1e-12
                     if cyc in c.nec_cycles:
