@@ -4,9 +4,10 @@
 # conf/tune_baseline.yaml) are written by it; the block at the end records how and what it found.
 p_on_w: 6000.0        # engine on above this request (bus demand + SOC feedback)
 p_off_w: 6000.0        # engine off below this request (hysteresis)
-soc_on: 0.55           # engine on below this SOC
-soc_off: 0.60          # ... and may turn off only above this SOC
-k_soc_w: 400000.0      # SOC feedback: W of extra engine request per unit SOC below SOC_0
+soc_on_rel: 0.003      # engine on below SOC_0 (1 - this): the paper config's terminal SOC band (+-0.3 %
+                       # of SOC_0), held while driving since the controller cannot know the trip end
+soc_off_rel: 0.0       # ... and may turn off only at or above SOC_0 (1 - this)
+k_soc_w: 1200000.0      # SOC feedback: W of extra engine request per unit SOC below SOC_0
 p_eng_min_w: 10000.0    # engine power floor in load levelling (keeps it off the low-load end of the OOL)
 t_cl_on_c: 50.0        # paper: engine forced on if T_cl <= 50 C (from experimental data): starts warm-up
 t_cat_on_c: 250.0      # paper: ... or T_cat <= 250 C (Shahbakhti et al. 2015): starts warm-up
@@ -21,22 +22,23 @@ p_cat_heat_w: 0.0     # engine load while heating the catalyst (T_cat < t_cat_on
 p_warm_w: 14000.0     # warm-up engine load on the OOL once the catalyst is lit
 soc_warm_rise: 0.1    # after a cold start the warm-up load charges the pack up to SOC_0 + this (a
                        # production hybrid charges within its window while warming up)
-soc_warm_band: 0.005   # ... the charge fading out over this band below that ceiling (no chatter); a
-                       # warm-up on a warm engine charges only up to SOC_0 + this
+soc_warm_band: 0.001   # ... the charge fading out over this band below that ceiling (the load is
+                       # continuous in SOC: no chatter); a warm-up on a warm engine charges only up
+                       # to SOC_0 + this, inside the paper config's +-0.3 % terminal SOC band
 # --- tuning result (written by iptm.control.tune_baseline) ---
 # command: python -m iptm.control.tune_baseline --write
-# date: 2026-12-17 05:45 UTC
+# date: 2026-12-17 06:44 UTC
 # objective: SOC-corrected fuel per km, EPA 55/45 UDDS/HWFET, UDDS 0.43 cold start / 0.57 warm,
-#   mean of -7 C (heating) and 24 C, subject to charge sustaining and the -7 C warm-up exit
-#   (conf/tune_baseline.yaml); coordinate grid search, 52 points
-# result: 24.424 g/km, feasible: True; values above: p_warm_w=14000 t_cl_exit_c=51 soc_warm_rise=0.1 k_soc_w=400000 p_on_w=6000 p_eng_min_w=10000 t_cat_exit_c=275
+#   mean of the ambients, subject to charge sustaining and the 20 F production warm-up
+#   (conf/tune_baseline.yaml); coordinate grid search, 55 points
+# result: 24.663 g/km, feasible: True; values above: k_soc_w=1.2e+06 p_on_w=6000 p_warm_w=14000 t_cl_exit_c=51 soc_warm_rise=0.1 p_eng_min_w=10000 t_cat_exit_c=275
 #
 # | cycle | ambient | fuel g | SOC-corrected g | g/km | SOC/SOC_0 - 1 before final stop | SOC_end/SOC_0 - 1 | J1711 NEC / fuel energy | engine on | warm-up share | constraints met |
 # |---|---|---|---|---|---|---|---|---|---|
-# | udds | winter | 312.5 | 307.5 | 25.64 | +0.87 % | +2.27 % | +0.51 % | 0.58 | 0.42 | yes |
-# | hwfet | winter | 405.0 | 388.9 | 23.56 | -0.00 % | +7.84 % | +1.37 % | 0.72 | 0.01 | yes |
-# | udds | winter-cold | 411.9 | 406.5 | 33.90 | +0.87 % | +2.27 % | +0.39 % | 0.89 | 0.88 | yes |
-# | udds | mild | 248.4 | 244.0 | 20.35 | +0.64 % | +2.15 % | +0.61 % | 0.25 | 0.01 | yes |
-# | hwfet | mild | 396.0 | 379.3 | 22.98 | +0.01 % | +8.12 % | +1.45 % | 0.71 | 0.01 | yes |
-# | udds | mild-cold | 281.7 | 277.4 | 23.14 | +0.56 % | +2.07 % | +0.52 % | 0.29 | 0.08 | yes |
+# | udds | winter | 313.8 | 310.2 | 25.87 | +0.13 % | +1.63 % | +0.37 % | 0.57 | 0.40 | yes |
+# | hwfet | winter | 406.2 | 390.1 | 23.63 | +0.00 % | +7.84 % | +1.37 % | 0.73 | 0.01 | yes |
+# | udds | winter-cold | 412.8 | 409.1 | 34.12 | +0.13 % | +1.63 % | +0.28 % | 0.88 | 0.86 | yes |
+# | udds | mild | 252.5 | 249.6 | 20.81 | -0.11 % | +1.40 % | +0.39 % | 0.26 | 0.01 | yes |
+# | hwfet | mild | 398.0 | 381.3 | 23.10 | -0.00 % | +8.10 % | +1.44 % | 0.72 | 0.01 | yes |
+# | udds | mild-cold | 286.4 | 283.5 | 23.64 | -0.11 % | +1.40 % | +0.35 % | 0.29 | 0.08 | yes |
 # --- end of tuning result ---

@@ -53,6 +53,20 @@ def test_warmup_mode_enters_on_the_paper_rule_and_exits_with_hysteresis(setup, b
     assert ctl.command(5, state(t_cat_c=r.t_cat_on_c)).info["mode"] == "warmup"
 
 
+def test_engine_starts_below_the_soc_floor_and_may_stop_at_the_target(setup, baseline_params):
+    """Load levelling: with a small request the engine starts only once SOC falls below
+    SOC_0 (1 - soc_on_rel), and may stop again once SOC is back at SOC_0 (1 - soc_off_rel)."""
+    r = baseline_params
+    floor = 0.6 * (1 - r.soc_on_rel)
+    ctl = RuleBasedController(r, setup.vehicle, 0.6)
+    assert ctl.command(0, state(soc=floor + 1e-4, p_trac_w=0.0)).info["mode"] == "ev"
+    cmd = ctl.command(1, state(soc=floor - 1e-4, p_trac_w=0.0))
+    assert cmd.info["mode"] == "load_leveling" and cmd.p_eng_w == pytest.approx(
+        max(680.0 + r.k_soc_w * (0.6 - (floor - 1e-4)), r.p_eng_min_w))
+    assert ctl.command(2, state(soc=0.5999 * (1 - r.soc_off_rel), p_trac_w=0.0)).info["mode"] == "load_leveling"
+    assert ctl.command(3, state(soc=0.6 * (1 - r.soc_off_rel), p_trac_w=0.0)).info["mode"] == "ev"
+
+
 def test_catalyst_heating_comes_first_at_the_catalyst_heating_load(setup, baseline_params):
     """Below light-off the warm-up heats the catalyst: the engine runs at p_cat_heat_w whatever the
     demand (the pack drives the car), then the warm-up load takes over once T_cat is lit."""
@@ -174,8 +188,9 @@ EGO_TRIPS = sorted((REPO / "results" / "ego").glob("bin*/trip_*.parquet"))
 @pytest.mark.skipif(not EGO_TRIPS, reason="paper ego trips not built: run `snakemake -j2 all` first")
 @pytest.mark.parametrize("trip", EGO_TRIPS, ids=lambda p: f"{p.parent.name}-{p.stem}")
 def test_charge_sustaining_on_every_paper_ego_trip(trip):
+    """The paper config's terminal rule: the baseline ends every paper trip within +-0.3 % of SOC_0."""
     cfg = load_config()
     st = PlantSetup.from_config(cfg)
     v = pd.read_parquet(trip)["v_mps"].to_numpy(float)
     s = run(st, validate_group("baseline", cfg["baseline"]), v).summary
-    assert abs(s["soc_end"] / s["soc_init"] - 1) <= 0.01, f"SOC {s['soc_init']:.4f} -> {s['soc_end']:.4f}"
+    assert abs(s["soc_end"] / s["soc_init"] - 1) <= 0.003, f"SOC {s['soc_init']:.4f} -> {s['soc_end']:.4f}"

@@ -24,9 +24,12 @@ Two modes, one SOC feedback:
      positive (it stays on for heat).
 
 - **Load levelling** otherwise. Request p_req = bus demand (traction + aux) + k_soc (SOC_0 - SOC).
-  The engine starts when p_req exceeds ``p_on_w`` or SOC falls below ``soc_on``, stops again when
-  p_req drops below ``p_off_w`` and SOC is back above ``soc_off`` (hysteresis in both); when on it
-  delivers p_req on the operating line, at least ``p_eng_min_w``.
+  The engine starts when p_req exceeds ``p_on_w`` or SOC falls below SOC_0 (1 - ``soc_on_rel``),
+  stops again when p_req drops below ``p_off_w`` and SOC is back at or above SOC_0 (1 -
+  ``soc_off_rel``) (hysteresis in both); when on it delivers p_req on the operating line, at least
+  ``p_eng_min_w``. A controller that cannot know when a trip ends ends it within the terminal SOC
+  band only if it never lets SOC leave the band while driving: ``soc_on_rel`` is that band's
+  lower edge.
 
 The SOC reference is the initial SOC, constant. An earlier version lowered it with speed, keeping
 room for the kinetic energy a final stop would return; on trips that end at speed (the corridor
@@ -46,8 +49,8 @@ from iptm.vehicle.params import VehicleParams
 class RuleBasedParams(Strict):
     p_on_w: float = Field(ge=0)
     p_off_w: float = Field(ge=0)
-    soc_on: float = Field(ge=0, le=1)
-    soc_off: float = Field(ge=0, le=1)
+    soc_on_rel: float = Field(ge=0, lt=1)
+    soc_off_rel: float = Field(ge=0, lt=1)
     k_soc_w: float = Field(ge=0)
     p_eng_min_w: float = Field(ge=0)
     t_cl_on_c: float
@@ -64,8 +67,9 @@ class RuleBasedParams(Strict):
     def _hysteresis(self):
         if self.p_off_w > self.p_on_w:
             raise ValueError(f"p_off_w={self.p_off_w} must not exceed p_on_w={self.p_on_w}")
-        if self.soc_on > self.soc_off:
-            raise ValueError(f"soc_on={self.soc_on} must not exceed soc_off={self.soc_off}")
+        if self.soc_off_rel > self.soc_on_rel:
+            raise ValueError(f"soc_off_rel={self.soc_off_rel} must not exceed soc_on_rel={self.soc_on_rel} "
+                             "(the engine turns off nearer the target than it turns on)")
         if self.t_cl_exit_c <= self.t_cl_on_c:
             raise ValueError(f"t_cl_exit_c={self.t_cl_exit_c} must exceed t_cl_on_c={self.t_cl_on_c} "
                              "(warm-up exits with hysteresis)")
@@ -134,9 +138,9 @@ class RuleBasedController:
             p_eng = min(max(p_req, self.warmup_charge_w(s.soc), 0.0), self.p_eng_max_w)
             return Command(p_eng_w=p_eng, engine_on=True, info={"mode": "warmup"})
         if self._on:
-            self._on = not (p_req < r.p_off_w and s.soc >= r.soc_off)
+            self._on = not (p_req < r.p_off_w and s.soc >= self.soc_target * (1.0 - r.soc_off_rel))
         else:
-            self._on = p_req > r.p_on_w or s.soc < r.soc_on
+            self._on = p_req > r.p_on_w or s.soc < self.soc_target * (1.0 - r.soc_on_rel)
         if self._on:
             p_eng = min(max(p_req, r.p_eng_min_w), self.p_eng_max_w)
             return Command(p_eng_w=p_eng, engine_on=True, info={"mode": "load_leveling"})

@@ -369,7 +369,7 @@ def main(argv: list[str] | None = None) -> int:
         cmd = "python -m iptm.control.tune_baseline --write" + "".join(f" {o}" for o in a.overrides)
         header = [f"command: {cmd}", f"date: {dt.datetime.now(dt.timezone.utc):%Y-%m-%d %H:%M} UTC",
                   "objective: SOC-corrected fuel per km, EPA 55/45 UDDS/HWFET, UDDS 0.43 cold start / 0.57 warm,",
-                  "  mean of -7 C (heating) and 24 C, subject to charge sustaining and the -7 C warm-up exit",
+                  "  mean of the ambients, subject to charge sustaining and the 20 F production warm-up",
                   "  (conf/tune_baseline.yaml); coordinate grid search, "
                   f"{len(tuner.evaluations)} points",
                   f"result: {best.objective_g_per_km:.3f} g/km, feasible: {best.feasible}; values above: "

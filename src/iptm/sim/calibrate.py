@@ -259,7 +259,7 @@ def main(argv: list[str] | None = None) -> int:
         vfile = CONF / "vehicle" / f"{name}.yaml"
         cmd = "python -m iptm.sim.calibrate --write" + "".join(f" {o}" for o in a.overrides)
         header = [f"command: {cmd}", f"date: {dt.datetime.now(dt.timezone.utc):%Y-%m-%d %H:%M} UTC",
-                  "method: maximum a posteriori, Gaussian priors (conf/calibration fit.parameters), Nelder-Mead,",
+                  "method: maximum a posteriori, Gaussian priors (conf/calibration fit), bounded least squares,",
                   f"  {len(fitter.evaluations)} evaluations; objective {obj:.4f} at the rounded values",
                   f"table: conf/calibration/fit_{name}.csv", "",
                   "| parameter | prior (sigma) | fitted |", "|---|---|---|"]
