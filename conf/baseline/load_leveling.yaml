@@ -19,7 +19,7 @@ t_cl_cold_start_c: 40.0  # a warm-up that begins below this coolant temperature 
 p_cat_heat_w: 0.0     # engine load while heating the catalyst (T_cat < t_cat_on_c): zero-load idle, the
                       # ignition retarded (Gen-3 warm-up stage S1a: "the engine does not have enough
                       # power to drive Prius or charge battery", PriusChat "Gen3 warming up stages")
-p_warm_w: 14000.0     # warm-up engine load on the OOL once the catalyst is lit
+p_warm_w: 18000.0     # warm-up engine load on the OOL once the catalyst is lit
 soc_warm_rise: 0.1    # after a cold start the warm-up load charges the pack up to SOC_0 + this (a
                        # production hybrid charges within its window while warming up)
 soc_warm_band: 0.001   # ... the charge fading out over this band below that ceiling (the load is
@@ -27,18 +27,18 @@ soc_warm_band: 0.001   # ... the charge fading out over this band below that cei
                        # to SOC_0 + this, inside the paper config's +-0.3 % terminal SOC band
 # --- tuning result (written by iptm.control.tune_baseline) ---
 # command: python -m iptm.control.tune_baseline --write
-# date: 2026-12-17 06:44 UTC
+# date: 2026-12-17 07:17 UTC
 # objective: SOC-corrected fuel per km, EPA 55/45 UDDS/HWFET, UDDS 0.43 cold start / 0.57 warm,
 #   mean of the ambients, subject to charge sustaining and the 20 F production warm-up
 #   (conf/tune_baseline.yaml); coordinate grid search, 55 points
-# result: 24.663 g/km, feasible: True; values above: k_soc_w=1.2e+06 p_on_w=6000 p_warm_w=14000 t_cl_exit_c=51 soc_warm_rise=0.1 p_eng_min_w=10000 t_cat_exit_c=275
+# result: 24.753 g/km, feasible: True; values above: k_soc_w=1.2e+06 p_on_w=6000 p_warm_w=18000 t_cl_exit_c=51 soc_warm_rise=0.1 p_eng_min_w=10000 t_cat_exit_c=275
 #
 # | cycle | ambient | fuel g | SOC-corrected g | g/km | SOC/SOC_0 - 1 before final stop | SOC_end/SOC_0 - 1 | J1711 NEC / fuel energy | engine on | warm-up share | constraints met |
 # |---|---|---|---|---|---|---|---|---|---|
-# | udds | winter | 313.8 | 310.2 | 25.87 | +0.13 % | +1.63 % | +0.37 % | 0.57 | 0.40 | yes |
-# | hwfet | winter | 406.2 | 390.1 | 23.63 | +0.00 % | +7.84 % | +1.37 % | 0.73 | 0.01 | yes |
-# | udds | winter-cold | 412.8 | 409.1 | 34.12 | +0.13 % | +1.63 % | +0.28 % | 0.88 | 0.86 | yes |
-# | udds | mild | 252.5 | 249.6 | 20.81 | -0.11 % | +1.40 % | +0.39 % | 0.26 | 0.01 | yes |
+# | udds | winter | 314.0 | 310.3 | 25.88 | +0.12 % | +1.68 % | +0.38 % | 0.58 | 0.42 | yes |
+# | hwfet | winter | 406.2 | 390.0 | 23.63 | +0.00 % | +7.84 % | +1.37 % | 0.73 | 0.01 | yes |
+# | udds | winter-cold | 419.3 | 415.5 | 34.65 | +0.13 % | +1.66 % | +0.28 % | 0.92 | 0.90 | yes |
+# | udds | mild | 252.5 | 249.6 | 20.82 | -0.11 % | +1.40 % | +0.39 % | 0.26 | 0.01 | yes |
 # | hwfet | mild | 398.0 | 381.3 | 23.10 | -0.00 % | +8.10 % | +1.44 % | 0.72 | 0.01 | yes |
-# | udds | mild-cold | 286.4 | 283.5 | 23.64 | -0.11 % | +1.40 % | +0.35 % | 0.29 | 0.08 | yes |
+# | udds | mild-cold | 289.0 | 286.1 | 23.86 | -0.11 % | +1.40 % | +0.34 % | 0.30 | 0.09 | yes |
 # --- end of tuning result ---
