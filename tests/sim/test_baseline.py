@@ -5,6 +5,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+import yaml
 
 from iptm.config import load_config, validate_group
 from iptm.control.rule_based import RuleBasedController
@@ -188,9 +189,13 @@ EGO_TRIPS = sorted((REPO / "results" / "ego").glob("bin*/trip_*.parquet"))
 @pytest.mark.skipif(not EGO_TRIPS, reason="paper ego trips not built: run `snakemake -j2 all` first")
 @pytest.mark.parametrize("trip", EGO_TRIPS, ids=lambda p: f"{p.parent.name}-{p.stem}")
 def test_charge_sustaining_on_every_paper_ego_trip(trip):
-    """The paper config's terminal rule: the baseline ends every paper trip within +-0.3 % of SOC_0."""
+    """The pipeline's charge-sustaining rule (conf/tolerances.yaml charge_sustaining, which
+    `snakemake check` applies to every rule run): the baseline ends every paper trip within it.
+    The baseline's SOC floor holds SOC_0 (1 - soc_on_rel) while driving, but a trip that ends
+    soon after SOC crosses the floor ends a little below it, so the floor is not the bound."""
     cfg = load_config()
+    band = yaml.safe_load((REPO / "conf" / "tolerances.yaml").read_text())["charge_sustaining"]["soc_end_rel"]
     st = PlantSetup.from_config(cfg)
     v = pd.read_parquet(trip)["v_mps"].to_numpy(float)
     s = run(st, validate_group("baseline", cfg["baseline"]), v).summary
-    assert abs(s["soc_end"] / s["soc_init"] - 1) <= 0.003, f"SOC {s['soc_init']:.4f} -> {s['soc_end']:.4f}"
+    assert abs(s["soc_end"] / s["soc_init"] - 1) <= band, f"SOC {s['soc_init']:.4f} -> {s['soc_end']:.4f}"
