@@ -47,14 +47,14 @@ engine:
                               # indicated power at 10 kW and 28 % at 5 kW; Heywood, ICE Fundamentals
                               # (1988) ch. 13: friction is ~10 % (full load) to 100 % (idle) of
                               # indicated work. One significant digit.
-    viscosity_exponent: 0.265  # fitted; rubbing friction ~ (oil viscosity)^n, prior 0.24 from Shayler,
+    viscosity_exponent: 0.243  # fitted; rubbing friction ~ (oil viscosity)^n, prior 0.24 from Shayler,
                               # Leong and Murphy, SAE 2005-01-1654 (cold, low-speed running); the
                               # Sandoval-Heywood component model, SAE 2003-01-0725, scales the
                               # hydrodynamic terms with 0.5
     oil_nu40_cst: 45.0        # SAE 0W-20 (Toyota's US oil for the 2ZR-FXE): typical product data,
     oil_nu100_cst: 8.5        # ~45 and ~8.5 mm^2/s (SAE J300: 6.9-9.3 at 100 C); extrapolated to
                               # -20 C by ASTM D341 (Walther)
-    enrichment_per_k: 0.000963     # fitted; e, fuel share per K of coolant below t_warm_c (warm-up
+    enrichment_per_k: 0.000483     # fitted; e, fuel share per K of coolant below t_warm_c (warm-up
                               # enrichment and cold-wall heat loss), prior 0 (a stoichiometric SULEV
                               # engine)
   # Catalyst heating (models.catalyst_heating_fuel_gps): after a cold start the engine ECU retards the
@@ -63,7 +63,7 @@ engine:
   # stages", 2010; FASTSim-hot's catalyst-light-off efficiency factor cat_fc_eta_coeff). Extra fuel
   # on top of alpha f_OOL while T_cat is below light-off, fading out over the last band_c below it.
   catalyst_heating:
-    extra_fuel_gps: 0.379      # fitted; prior 0.37 g/s: an owner's ScanGauge reads a fixed 0.60 gal/h
+    extra_fuel_gps: 0.366      # fitted; prior 0.37 g/s: an owner's ScanGauge reads a fixed 0.60 gal/h
                               # (0.47 g/s) during the catalyst warm-up of a 2010 Prius whatever the
                               # pedal (B. Wilson, fuelzilla.com "motor assist obscure warm-up EV mode",
                               # 2011), less the warm idle 0.10 g/s
@@ -95,9 +95,9 @@ thermal:
   # (Eq. 3). While the engine is cold the Gen-4's cooling system cuts the coolant flow through the
   # block ("dual cooling system ... reduces the flow of coolant when the engine is cold", Toyota 2016
   # Prius release), so the sensor sees a small loop (head, heater core, EHR), not the whole engine.
-  m_c_j_per_k: 70600.0      # fitted; prior 70 kJ/K, the whole engine and coolant of FASTSim-3's
+  m_c_j_per_k: 70400.0      # fitted; prior 70 kJ/K, the whole engine and coolant of FASTSim-3's
                             # calibrated thermal HEV (2021 Sonata Hybrid: 72.1 kJ/K), an upper value
-  k_coolant: 0.5            # fitted; share of the waste heat (Q_fuel - P_eng) into the coolant, the
+  k_coolant: 0.496            # fitted; share of the waste heat (Q_fuel - P_eng) into the coolant, the
                             # rest is Q_exh; prior 0.5, FASTSim-3's max_frac_from_comb
   air_w_per_k: 15.0         # Q_air = (air_w_per_k + air_w_per_k_per_mps v)(T_cl - T_amb); FASTSim thermostat data
   air_w_per_k_per_mps: 1.5
@@ -148,26 +148,26 @@ catalyst:                   # Eq. 6, Appendix parameters (omega rad/s, tau N m, 
                             # T_amb + 50 K Eq. 6 as printed
 # --- calibration fit (written by iptm.sim.calibrate) ---
 # command: python -m iptm.sim.calibrate --write
-# date: 2026-12-17 06:55 UTC
+# date: 2026-12-17 07:35 UTC
 # method: maximum a posteriori, Gaussian priors (conf/calibration fit), bounded least squares,
-#   27 evaluations; objective 0.6105 at the rounded values
+#   35 evaluations; objective 0.1105 at the rounded values
 # table: conf/calibration/fit_prius_2016.csv
 #
 # | parameter | prior (sigma) | fitted |
 # |---|---|---|
-# | engine.alpha.viscosity_exponent | 0.24 (0.13) | 0.265 |
-# | engine.alpha.enrichment_per_k | 0 (0.003) | 0.000963 |
-# | engine.catalyst_heating.extra_fuel_gps | 0.37 (0.15) | 0.379 |
-# | thermal.m_c_j_per_k | 70000 (25000) | 70600 |
-# | thermal.k_coolant | 0.5 (0.1) | 0.5 |
+# | engine.alpha.viscosity_exponent | 0.24 (0.13) | 0.243 |
+# | engine.alpha.enrichment_per_k | 0 (0.003) | 0.000483 |
+# | engine.catalyst_heating.extra_fuel_gps | 0.37 (0.15) | 0.366 |
+# | thermal.m_c_j_per_k | 70000 (25000) | 70400 |
+# | thermal.k_coolant | 0.5 (0.1) | 0.496 |
 #
 # | target | role | ours | public | residual |
 # |---|---|---|---|---|
-# | ftp_75f_mpg | fit | 76.68 | 77.65 | -0.0125 |
-# | ftp_20f_mpg | held_out | 56.01 | 55.85 | +0.0029 |
-# | bag_ratio_75f | fit | 1.191 | 1.192 | -0.0007 |
-# | bag_ratio_20f | fit | 1.482 | 1.508 | -0.0258 |
+# | ftp_75f_mpg | fit | 76.74 | 77.65 | -0.0117 |
+# | ftp_20f_mpg | held_out | 55.9 | 55.85 | +0.0009 |
+# | bag_ratio_75f | fit | 1.192 | 1.192 | +0.0000 |
+# | bag_ratio_20f | fit | 1.496 | 1.508 | -0.0120 |
 # | hwfet_mpg | check | 75.06 | 73.65 | +0.0192 |
 # | us06_mpg | check | 49.29 | 48.6 | +0.0143 |
-# | warmup_t_cl_c | fit | 37.26 | 40 | -2.7384 |
+# | warmup_t_cl_c | fit | 39.67 | 40 | -0.3313 |
 # --- end of calibration fit ---
