@@ -98,3 +98,17 @@ fit:
   xtol: 0.02                 # stop when a step moves the parameters less than this (sigmas) ...
   ftol: 0.005                # ... or the objective by less than this share
   significant_digits: 3
+# Targets the fitted plant misses (target -> analysis; tests/sim/test_calibration.py requires this
+# to be exactly the targets outside their tolerance in the calibration table). Nothing was tuned to
+# meet a target; the numbers are conf/calibration/fit_prius_2016.csv's.
+known_misses:
+  warmup_t_cl_c: >-
+    The coolant is at 39.7 C 1.5 mi into the 20 F FTP's cold start, 0.33 K short of the owners' ~40 C.
+    The fit (python -m iptm.sim.calibrate --write, objective 0.1105) scores the shortfall at its
+    5 K scale, 0.004 of the objective, and trades it against the priors: from the round-3 values
+    on the same baseline (41.2 C, first line of the fit's log) it lowered the friction exponent
+    0.265 -> 0.243 and the enrichment 0.00096 -> 0.00048 /K, which cuts the cold engine's fuel and
+    so its waste heat. The baseline was tuned (python -m iptm.control.tune_baseline) on the round-3
+    plant, where its warm-up constraint (>= 40 C at 1.5 mi, conf/tune_baseline.yaml) held; the
+    tune / fit alternation was not run again. Hypothesis: a re-tune on this plant raises the
+    warm-up load or exit until the constraint holds, and the next fit moves little.

@@ -169,11 +169,17 @@ class CalibrationConfig(Strict):
     public: PublicData
     targets: dict[str, Target]
     fit: FitConfig
+    # target -> analysis of why the fitted plant misses its tolerance; the tests require this set
+    # to be exactly the targets the calibration table reports outside their tolerance
+    known_misses: dict[str, str] = Field(default_factory=dict)
 
     @model_validator(mode="after")
     def _targets(self):
         if set(self.targets) != set(TARGETS):
             raise ValueError(f"targets {sorted(self.targets)}: must be exactly {list(TARGETS)}")
+        unknown = sorted(set(self.known_misses) - set(TARGETS))
+        if unknown:
+            raise ValueError(f"known_misses {unknown}: not targets; allowed {list(TARGETS)}")
         if sum(t.role == "held_out" for t in self.targets.values()) < 1:
             raise ValueError("targets: hold out at least one (role: held_out)")
         return self
