@@ -6,7 +6,9 @@ from iptm.config import ConfigError, load_config
 
 def test_default_config_composes_and_validates():
     cfg = load_config()
-    assert cfg["vehicle"]["mass_kg"] == 1530.0 and cfg["conditions"]["t_amb_c"] == -7.0
+    # the default vehicle is the 2016 Prius at its EPA equivalent test weight, 3375 lb
+    assert cfg["vehicle"]["mass_kg"] == pytest.approx(3375 * 0.45359237, abs=0.05)
+    assert cfg["conditions"]["t_amb_c"] == -7.0
 
 
 @pytest.mark.parametrize("override,fragment", [
