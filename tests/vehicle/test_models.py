@@ -201,11 +201,13 @@ def test_ehr_recirculates_while_cold_and_bypasses_when_warm(vehicle):
     assert m.ehr_heat_w(vehicle, 75.5, q_exh) == pytest.approx(0.5 * 0.85 * q_exh * 0.5)
     assert m.ehr_heat_w(vehicle, 85.0, q_exh) == 0.0
     # in the coolant balance the recirculated heat moves from the exhaust to the coolant
+    # (k_coolant of the waste heat goes to the coolant, the rest is exhaust: k is a fitted value)
+    k = vehicle.thermal.k_coolant
     q = m.coolant_heat_flows_w(vehicle, 40.0, -7.0, 10.0, 10e3, 0.7, heating=False)
     waste = 43.0e6 * 0.7e-3 - 10e3
-    assert q["q_ehr"] == pytest.approx(0.425 * 0.5 * waste)
-    assert q["q_exh"] + q["q_ehr"] == pytest.approx(0.5 * waste)
-    assert m.coolant_net_heat_w(q) == pytest.approx(0.5 * waste + q["q_ehr"] - (15 + 15) * 47.0)
+    assert q["q_ehr"] == pytest.approx(0.425 * (1 - k) * waste)
+    assert q["q_exh"] + q["q_ehr"] == pytest.approx((1 - k) * waste)
+    assert m.coolant_net_heat_w(q) == pytest.approx(k * waste + q["q_ehr"] - (15 + 15) * 47.0)
 
 
 def test_ocv_table_and_resistance_switch(vehicle):
