@@ -85,23 +85,28 @@ case_free_claims: [R11, R12, R13]
 # bands; these stay visible in claims.csv with verdict `miss`. Every pair is compared on raw fuel
 # (all 16 runs end within +-1 % SOC); corrected values in brackets.
 known_misses:
+  # R1 and R2 re-measured 2026-12-17 on issue 19's plant (2016 Prius, fitted cold engine, production
+  # warm-up baseline): results/runs/bin{7,8}-normal-*/summary.json and trajectory.parquet of
+  # `snakemake -j1 all`; R3-R5 below are still the 2026-12-15 analyses (re-check after the merge).
   R1: >-
-    B saves 8.89 / 11.91 % (7.86 / 10.67 %) in bins 7 / 8 instead of 1-6 %. Against the DP optimum of
-    the same trips (optimum_gap.csv, raw) the baseline A is 10.8 / 14.4 % above it and B 1.0 / 0.8 %;
-    A-ECMS, non-predictive with the same thermal rule, is 14.1 / 18.7 % above it. The rule runs hold
-    T_cl at 49.4-52.7 C (summary.csv t_cl_min_c / t_cl_max_c) with the engine on 52 / 54 % of the
-    trip, because the paper's thermal rule (T_cl <= 50 C starts the warm-up mode) keeps firing at
-    -7 C with the cabin heated; the DP lets T_cl fall to 47.9 / 46.5 C with the engine on 28 / 27 %,
-    B to 47.9 / 45.4 C with 30 / 27 %. So the baseline pays for holding the coolant at 50 C, which the
+    B saves 8.11 / 11.60 % (6.80 / 10.49 %) in bins 7 / 8 instead of 1-6 %. Against the DP optimum of
+    the same trips (raw fuel) the baseline A is 13.4 / 15.0 % above it and B 4.2 / 1.7 %; A-ECMS,
+    non-predictive with the same thermal rule, is 14.4 / 19.2 % above it. The rule runs hold T_cl at
+    49.5-53.1 C (summary.json t_cl_min_c / t_cl_max_c) with the engine on 55 / 55 % of the trip,
+    because the paper's thermal rule (T_cl <= 50 C starts the warm-up mode) keeps firing at -7 C
+    with the cabin heated; the DP lets T_cl fall to 48.3 / 46.6 C with the engine on 28 / 27 %, B to
+    47.9 / 45.1 C with 31 / 26 %. So the baseline pays for holding the coolant at 50 C, which the
     heater core (52.3 W/K x (T_cl + 7 C), capped at the cabin's 3.49 kW) drains; the paper's baseline
-    was within about 3 % of its MPC, ours is not.
+    was within about 3 % of its MPC, ours is not. In bin 7 the exact-preview MPC pre-heats (SOC
+    0.60 -> 0.75 and T_cl to 60.9 C by 109-123 s, trajectory.parquet) and ends 4.2 % above the DP,
+    more than the estimated preview C (2.6 %); hypothesis: it heats past what the 359 s trip needs.
   R2: >-
-    Bin 8: C saves 10.83 % vs B's 11.91 % (9.62 vs 10.67 %), 1.1 points apart against the band's 0.7;
-    both end at SOC 0.596. On corrected fuel the estimated long-range preview puts C 1.15 % above the
-    DP optimum and B at it (-0.02 %, optimum_gap.csv). The bin-8 forecast ends the normal trip late:
-    the predicted trip end is 121 s after the true one (median over the trip's solves, mpc_t_end_pred_s
-    of the run's trajectory), 64 s in bin 7. The bin-7 half of the band (C saves less than B: 7.77
-    vs 8.89 %) holds.
+    Bin 8: C saves 11.32 % vs B's 11.60 % (10.07 vs 10.49 %), 0.28 points apart: that half of the band
+    (0.7 points) now holds. Bin 7: C saves 9.51 % vs B's 8.11 % (7.94 vs 6.80 %), so the half "C saves
+    less than B in bin 7" misses: B is 4.2 % above the DP optimum of the trip, C 2.6 % (raw; R1 says
+    why B's pre-heating overshoots). The forecast still ends the trips late: the predicted trip end
+    is 64 / 122 s after the true one in bins 7 / 8 (median over the trip's solves, mpc_t_end_pred_s
+    of bin{7,8}-normal-mpc-estimated-hr5's trajectory).
   R3: >-
     Eco-driving (rule-based) costs 7.69 / 7.50 % (6.50 / 7.65 %) instead of saving 5-15 %. The eco
     egos drive their plans (SUMO held the command below in 0.44 / 0.45 % of steps,
