@@ -85,9 +85,11 @@ case_free_claims: [R11, R12, R13]
 # bands; these stay visible in claims.csv with verdict `miss`. Every pair is compared on raw fuel
 # (all 16 runs end within +-1 % SOC); corrected values in brackets.
 known_misses:
-  # R1 and R2 re-measured 2026-12-17 on issue 19's plant (2016 Prius, fitted cold engine, production
-  # warm-up baseline): results/runs/bin{7,8}-normal-*/summary.json and trajectory.parquet of
-  # `snakemake -j1 all`; R3-R5 below are still the 2026-12-15 analyses (re-check after the merge).
+  # R1-R4 and R8 re-measured 2026-12-17 on issue 19's plant (2016 Prius, fitted cold engine,
+  # production warm-up baseline): results/tables/{claims,summary}.csv and results/runs/*/ of
+  # `snakemake -j1 all`. R3 and R4 give the new headline numbers; their supporting eco-trip
+  # figures are the 2026-12-15 analysis (eco_comparison.csv did not move: same traffic). R5 passes
+  # now (IV above III by +0.58 / +0.48 %, larger in bin 7) and has no entry.
   R1: >-
     B saves 8.11 / 11.60 % (6.80 / 10.49 %) in bins 7 / 8 instead of 1-6 %. Against the DP optimum of
     the same trips (raw fuel) the baseline A is 13.4 / 15.0 % above it and B 4.2 / 1.7 %; A-ECMS,
@@ -108,7 +110,8 @@ known_misses:
     is 64 / 122 s after the true one in bins 7 / 8 (median over the trip's solves, mpc_t_end_pred_s
     of bin{7,8}-normal-mpc-estimated-hr5's trajectory).
   R3: >-
-    Eco-driving (rule-based) costs 7.69 / 7.50 % (6.50 / 7.65 %) instead of saving 5-15 %. The eco
+    Eco-driving (rule-based) costs 5.13 / 6.37 % (5.30 / 6.47 %) instead of saving 5-15 % (II 105.64 /
+    97.82 g vs I 100.49 / 91.96 g, engine on 69 / 75 % of the eco trips; the rest is the 2026-12-15 analysis). The eco
     egos drive their plans (SUMO held the command below in 0.44 / 0.45 % of steps,
     eco_following_egos.csv) but their trips take 452 / 448 s instead of 359 / 370 s (+25.9 / +21.1 %,
     eco_comparison.csv) for a traction saving of -0.8 / +11.5 %; over the 50 eco vehicles traction
@@ -119,17 +122,15 @@ known_misses:
     The slow eco trips come from the leader-aware planner (issue 11), which keeps a time gap to the
     V2V-predicted leader and then misses greens behind slower vehicles: an open planner weakness.
   R4: >-
-    III saves 19.71 / 24.58 % over II (mean 22.14 %, raw) instead of 1-5 %: II is the baseline on the
-    long eco trips (R3), 25.6 / 32.5 % above the DP optimum of those trips, III 0.8 / -0.05 %
-    (optimum_gap.csv, raw, H_r 5).
-  R5: >-
-    IV uses more fuel than III in both bins, as the paper says (+1.07 / +3.06 %; corrected +1.07 /
-    +2.83 %), but the penalty is larger in bin 8, against the paper. The bin-8 forecast puts the eco
-    trip's end 81 s after the true end (median over the trip's solves, mpc_t_end_pred_s of
-    bin8-eco-mpc-estimated-hr5's trajectory; bin 7's: 1 s), so IV plans a longer trip than it drives
-    and charges for it. The paper's bins 7 / 8 penalties (+1.5 / +0.3 %) come from VISSIM's traffic and
-    its CV data; ours from SUMO's corridor (issue 11), whose bin-8 arrivals at the first signal are not
-    the paper's.
+    III saves 18.59 / 22.28 % over II (mean 20.44 %, raw) instead of 1-5 %: II is the baseline on the
+    long eco trips (R3), which holds T_cl above 50 C through their extra time (engine on 69 / 75 %);
+    III (MPC, exact preview) runs the engine 0.24 / 0.22 of those trips at H_r 5 (summary.csv).
+  R8: >-
+    Bin 7: |IV - III| 0.50 g at H_r 5 -> 0.29 g at H_r 20, as the paper says; bin 8: 0.36 -> 0.44 g
+    (corrected 0.53 -> 0.76 g), against it. The bin-8 differences are 0.5-0.6 % of the trip's fuel
+    (III 76.02 / 75.09 g, IV 76.39 / 75.53 g, summary.csv). Hypothesis: the bin-8 forecast ends the
+    eco trip late (R2: its normal trip's predicted end is 122 s late), and a longer H_r carries more
+    of that wrong trip end into IV's plan; not checked against the trajectories.
 
 # (b) regression against our own committed reference (tests/reference/*.csv), per column:
 # relative tolerance on |ours - reference| / |reference|, plus an absolute floor
