@@ -24,9 +24,12 @@ def _claims() -> pd.DataFrame:
 
 
 def _generated() -> str:
-    cal = pd.DataFrame({"quantity": ["FTP-75", "bag 1 ratio"], "unit": ["mpg", "-"], "ours": [83.2006, 1.2447],
-                        "ours_raw": [82.5, 1.26], "public": [72.2069, math.nan], "public_low": [math.nan] * 2,
-                        "public_high": [math.nan] * 2, "source": ["EPA label", ""], "note": ["", ""]})
+    # as iptm.sim.calibration writes it and read_csv reads it back: a target row, a cross-check row
+    cal = pd.DataFrame({"quantity": ["FTP-75 composite", "OOL BSFC at 10 kW"], "target": ["ftp_75f_mpg", math.nan],
+                        "role": ["fit", "info"], "unit": ["mpg", "g/kWh"], "ours": [83.2006, 230.0],
+                        "public": [72.2069, 240.0], "public_low": [71.9, math.nan], "public_high": [72.5, math.nan],
+                        "residual": [0.15225, -0.04], "tolerance": ["+-5 %", math.nan], "within": ["False", math.nan],
+                        "source": ["EPA test car list", "FASTSim"], "note": ["", ""]})
     gap = pd.DataFrame({"controller": ["dp", "mpc", "mpc", "rule"], "preview": ["none", "exact", "exact", "none"],
                         "gap_pct": [0.0, 0.8, 1.04, 10.8], "gap_corr_pct": [0.0, -0.6, 0.35, 9.9]})
     return rd.render({"reproduction_status": rd.reproduction_status(_claims(), TOL),
@@ -62,7 +65,8 @@ def test_blocks_from_the_tables():
     assert "| MPC, exact preview | 2 | 0.8 .. 1.04 | -0.6 .. 0.35 |" in g["optimum_gap"]
     assert "| rule-based baseline | 1 | 10.8 .. 10.8 |" in g["optimum_gap"] and "| dp" not in g["optimum_gap"]
     cal = g["plant_calibration"]
-    assert "| FTP-75 | mpg | 83.2 | 72.2 | EPA label |" in cal and "bag 1" not in cal   # no public value
+    assert "| FTP-75 composite | fit | 83.2 | 72.2 (71.9-72.5) | +15.2 % | +-5 % | no |" in cal
+    assert "BSFC" not in cal                                             # cross-checks are not targets
 
 
 def test_write_replaces_only_the_blocks_and_check_compares():

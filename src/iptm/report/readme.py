@@ -104,16 +104,15 @@ def optimum_gap(gap: pd.DataFrame) -> str:
 
 
 def plant_calibration(table: pd.DataFrame) -> str:
-    """The calibration rows that have a public value: ours against it, with its source."""
-    rows = []
-    for r in table.itertuples():
-        lo, hi = r.public_low, r.public_high
-        if pd.isna(r.public) and pd.isna(lo):
-            continue
-        pub = num(r.public) + (f" ({num(lo)}-{num(hi)})" if not pd.isna(lo) else "")
-        rows.append([r.quantity, r.unit, num(r.ours), pub, r.source])
-    return ("`results/tables/plant_calibration.csv` (ours SOC-corrected; all rows, raw values and notes "
-            "there).\n\n" + _table(["quantity", "unit", "ours", "public", "source"], rows))
+    """The calibration's targets: ours against the public value, residual and verdict (the table
+    `iptm.sim.calibrate` prints and fits on)."""
+    from iptm.sim.calibration import markdown_table
+
+    t = table.copy()                       # as read back from the CSV: empty cells are NaN, flags text
+    t["target"] = t["target"].fillna("")
+    t["tolerance"] = t["tolerance"].fillna("")
+    t["within"] = t["within"].map(lambda w: str(w).strip().lower() in ("true", "1", "1.0"))
+    return markdown_table(t)
 
 
 def stats_savings(stats: pd.DataFrame) -> str:
