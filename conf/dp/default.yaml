@@ -9,12 +9,13 @@ soc_band: 0.1            # documented reduction: the SOC grid covers SOC_0 +- 0.
                          # 0.587-0.621 (bin 8 normal, full box); the gap table reports each DP
                          # run's distance to the band edges (a band that binds would show there).
                          # null: the whole constraint box
-t_cl: {step: 2.0, growth: 1.15, max: 100.0}    # C, from min(t_cl_min, T_cl0), coarser where
+t_cl: {step: 2.0, growth: 1.15, max: 100.0, uniform_to: null}  # C, from min(t_cl_min, T_cl0), coarser where
                                                 # alpha is flat (> 60 C); kinks are grid nodes
-t_cat: {step: 8.0, growth: 1.12, max: 1000.0}  # C, from min(t_cat_min, T_cat0); fine at the
+t_cat: {step: 8.0, growth: 1.12, max: 1000.0, uniform_to: null}  # C, from min(t_cat_min, T_cat0); fine at the
                                                 # 250 C floor, coarse where it cannot bind
 p_eng_step_w: 500.0      # engine-power spacing of the control grid when on (from idle)
 p_eng_growth: 1.03       # spacing growth with power (the OOL's fuel is near linear above 15 kW)
+interpolation: {soc: linear, t_cl: linear, t_cat: linear}   # PENDING
 refine: 1.0              # divides every spacing above (benchmarks/dp_optimum.py sweeps it)
 dtype: float32           # value functions (fuel totals ~300 g: float32 resolves 1e-4 g)
 penalties:               # the MPC's exact penalties (same soft constraints as the MPC)

@@ -33,9 +33,11 @@ long_grid:               # long-horizon stages after the H_r short ones (see MPC
                          # 20 s: worst-run median 14.4 -> 9.2 ms, exact gaps unchanged; 30 s: 7.6 ms
                          # but one exact run +3.1 % (issue 14 note)
 compile:                 # compiled NLP cached on disk by structure hash (iptm.control.nlp_cache)
-  mode: cached           # off | cached (a cache miss runs the interpreted NLP and logs it); compile
-                         # with benchmarks/mpc_solve.py --compile. Compiled: -30 % CPU per step (issue 14)
+  mode: cached           # off | cached (a cache miss runs the interpreted NLP and logs it); the
+                         # pipeline's mpc_compile rule compiles every structure of the sweep ahead
   cache_dir: null        # null: $IPTM_NLP_CACHE or ~/.cache/iptm/nlp
+  ahead_trip_s: 600      # mpc_compile builds the long-stage ladder of trips up to this long (the
+                         # paper egos' trips: 359-452 s, results/tables/eco_comparison.csv)
   compiler: gcc
   flags: ["-O2"]         # ours: about 10 s per NLP structure; no -ffast-math (results stay IEEE)
   interpreted: mapped    # without a compiled library: mapped (the compiled code's own operations:
@@ -71,13 +73,18 @@ backoff:                 # ours: constraint tightening inside the MPC (plant mar
   soc: 0.002
   t_cl_c: 0.5
   t_cat_c: 2.0           # T_cat moves ~3 K/s with the engine on: larger back-off than T_cl
-  soc_end_rel: 0.003     # aim inside the +-1 % terminal window
+  soc_end_rel: 0.0015    # aim inside the common terminal window (constraints.soc_end_rel_tol, +-0.3 %)
+                         # by this share of SOC_init: the plant ends within 0.1 % of SOC_init of the
+                         # plan's terminal SOC (model mismatch, a late or early predicted trip end)
 fallback:
   policy: shifted_plan   # shifted_plan | rule (see MPCConfig.Fallback)
-  retry_cold: true       # a failed warm-started solve is retried once from the cold rule rollout
+  retries:               # after a failed warm-started solve, in order until one succeeds (their
+                         # time adds to the step's): MEASUREMENT PENDING
+    - {start: shifted, max_iter: 20, tol: 1.0e-3}
+    - {start: cold, max_iter: 60}
   max_plan_age: 10
 warm_start: true         # x0, lam_x0, lam_g0 from the previous solution shifted by 1 s
-cold_iter_factor: 3.0    # cold solves (trip start, retries after a failed warm solve) get 3x max_iter
+cold_iter_factor: 3.0    # the departure solve (cold, before the trip) gets 3x max_iter
 warm_bound_push: 1.0e-8  # FATROP bound_push = bound_frac of warm-started solves (cold: FATROP's 1e-2).
                          # 1e-2 pushes a warm-started zero SOC slack to 0.01 SOC = 200 g of penalty;
                          # 1e-8: iterations 15/31/46 -> 13/28/54 (median/p95/max) on the worst run,

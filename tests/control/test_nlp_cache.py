@@ -165,3 +165,43 @@ def test_gap_against_a_hand_made_optimum(vehicle):
     assert fuel_gap_pct(50.0, 50.0) == 0.0
     with pytest.raises(ValueError, match="same trip"):
         trajectory_gap_pct(vehicle, run.iloc[:50], opt)
+
+
+def _groups(overrides):
+    cfg = load_config(overrides)
+    return {g: cfg[g] for g in ("vehicle", "constraints", "plant", "baseline", "mpc")}, cfg["conditions"]
+
+
+def test_compile_ahead_covers_every_shorter_trip_and_compiles_once(tmp_path, caplog):
+    """The mpc_compile rule's library: NLPs built from a synthetic trace of ahead_trip_s seconds
+    are the ones a real, shorter trip uses (the ladder of capacities does not depend on the
+    trip's speeds), so the trip's controller finds every one compiled; a second call (a second
+    run, another checkout) compiles nothing."""
+    from iptm.control.nlp_compile import compile_ahead
+    ov = [*TINY, f"mpc.compile.cache_dir={tmp_path}", "mpc.compile.ahead_trip_s=60"]
+    groups, cond = _groups(ov)
+    first = compile_ahead(groups, [(2, cond)])
+    assert first["status"] == "compiled" and first["structures"]
+    assert all(s["compiled_now"] for s in first["structures"])
+    second = compile_ahead(groups, [(2, cond)])
+    assert [s["key"] for s in second["structures"]] == [s["key"] for s in first["structures"]]
+    assert not any(s["compiled_now"] for s in second["structures"])
+    ctl, _ = _controller(ov, n_s=30)                  # a real 30 s trip
+    assert all(n.compiled for n in ctl.nlps.values())
+    assert {n.key for n in ctl.nlps.values()} <= {s["key"] for s in first["structures"]}
+
+
+def test_compile_ahead_without_a_compiler_says_so_once_and_runs_interpreted(tmp_path, caplog):
+    from iptm.control.nlp_compile import compile_ahead
+    ov = [*TINY, f"mpc.compile.cache_dir={tmp_path}", "mpc.compile.compiler=no-such-cc-iptm"]
+    groups, cond = _groups(ov)
+    with caplog.at_level(logging.WARNING):
+        rep = compile_ahead(groups, [(2, cond)])
+    assert rep["status"] == "no compiler" and rep["structures"] == []
+    lines = [r for r in caplog.records if "no C compiler" in r.getMessage()]
+    assert len(lines) == 1 and "no-such-cc-iptm" in lines[0].getMessage()
+    assert not list(tmp_path.glob("*.so"))
+    with caplog.at_level(logging.WARNING, logger="iptm.control.mpc"):
+        ctl, _ = _controller(ov)
+    assert not any(n.compiled for n in ctl.nlps.values())
+    assert sum("NLP cache miss" in r.getMessage() for r in caplog.records) == 1   # one line per controller

@@ -39,8 +39,10 @@ def test_interp3_is_exact_for_multilinear_functions():
 
 def _tiny():
     """6 steps of UDDS from 25 s, a small state box and coarse controls: every control sequence
-    can be enumerated, the grid is fine."""
+    can be enumerated, the grid is fine. The terminal window is the paper's +-1 %: one that binds
+    puts kinks between the SOC nodes of V_k, which linear interpolation cannot reproduce."""
     ov = ["constraints.soc_min=0.59", "constraints.soc_max=0.61", "dp.soc_step=0.0001",
+          "constraints.soc_end_rel_tol=0.01",
           "dp.t_cl.step=0.1", "dp.t_cl.growth=1.0", "dp.t_cl.max=52", "dp.t_cat.step=0.5",
           "dp.t_cat.growth=1.0", "dp.t_cat.max=275", "dp.p_eng_step_w=12000", "dp.p_eng_growth=1.0",
           "dp.dtype=float64"]
@@ -91,14 +93,35 @@ def test_coupling_check_detects_the_plants_structure():
     v = load_cycle("udds").v_mps.to_numpy()[:40]
     pb = DPProblem(s.vehicle, s.conditions, s.constraints, s.plant, d, v)
     assert pb._split  # today's plant: SOC and the temperatures decouple
-    # the two-pass transitions equal the joint plant step at every grid state of a busy step
+    # the split transitions equal the joint plant step at every grid state of a busy step
     k = int(np.argmax(pb.demand))
     S, C, T = pb.grids
-    a = pb.transitions(k, S[:, None, None, None], C[None, None, :, None], T[None, None, None, :], split=False)
-    b = pb.transitions(k, S[:, None, None, None], C[None, None, :, None], T[None, None, None, :], split=True)
-    for x, y in zip(a[2:], b[2:]):
-        full = np.broadcast_shapes(np.shape(x), np.shape(y))
-        assert np.array_equal(np.broadcast_to(x, full), np.broadcast_to(y, full))
+    _, _, fuel, sn, cn, tn = pb.joint(k, S[:, None, None, None], C[None, None, :, None], T[None, None, None, :])
+    _, _, sn2, uniq, inv = pb.soc_transitions(k, S)
+    fuel2, cn2, tn2 = pb.thermal_transitions(k, uniq, C, T)
+    full = (len(S), sn2.shape[1], len(C), len(T))
+    for x, y in ((fuel, fuel2[inv]), (sn, np.broadcast_to(sn2[:, :, None, None], full)), (cn, cn2[inv]), (tn, tn2[inv])):
+        assert np.array_equal(np.broadcast_to(x, full), y)
+
+
+@pytest.mark.parametrize("t_cat0,kind", [(250.0, "linear"), (200.0, "linear"), (250.0, "pchip")])
+def test_split_backward_step_equals_the_joint_one(t_cat0, kind):
+    """The sparse (SOC rows, then temperature) operators of the split backward step give the same
+    Q-minimum as the joint path's pointwise interpolation of every (state, control); lit from the
+    start (one value layer) and not yet (two), linear and monotone-cubic in T_cl."""
+    cfg, s, d = _setup(["dp.refine=0.4", "dp.dtype=float64", f"conditions.t_cat0_c={t_cat0}",
+                        f"dp.interpolation.t_cl={kind}"])
+    v = load_cycle("udds").v_mps.to_numpy()[:60]
+    pb = DPProblem(s.vehicle, s.conditions, s.constraints, s.plant, d, v)
+    rng = np.random.default_rng(3)
+    S, C, T = pb.grids
+    layers = 1 if pb.latched0 else 2
+    v_next = rng.uniform(0, 5, (layers, len(S), len(C), len(T)))
+    v_next += 40 * (S[None, :, None, None] - 0.6) ** 2 + 0.02 * (60 - np.minimum(C, 60))[None, None, :, None]
+    for k in (5, int(np.argmax(pb.demand))):     # an ordinary step and the step of highest demand
+        a = pb._backward_step(k, v_next)
+        b = pb._backward_step_joint(k, v_next)
+        assert a.shape == b.shape and np.allclose(a, b, rtol=0, atol=1e-9)
 
 
 @pytest.fixture(scope="module")
@@ -128,6 +151,28 @@ def test_dp_is_feasible_and_below_every_controller(udds_runs):
             assert dp["fuel_g"] <= r["fuel_g"] * (1 + GRID_TOL), name   # same constraints: raw fuel
         assert dp["fuel_corr_g"] <= r["fuel_corr_g"] * (1 + GRID_TOL), name
 
+
+
+def test_policy_value_is_the_plant_cost_of_the_driven_trajectory(udds_runs, tmp_path_factory):
+    """The policy's value (summed by the policy while the plant runs it) equals the fuel of the
+    trajectory plus the penalties of its states, recomputed here from the trajectory alone."""
+    dp = udds_runs["dp"]
+    cfg = load_config()
+    pen, c = cfg["dp"]["penalties"], cfg["constraints"]
+    from iptm.sim.run import RunSpec, execute_run
+    tr = load_cycle("udds").iloc[:301].reset_index(drop=True)
+    r = execute_run(RunSpec("udds", "normal", "dp"), cfg, tr)
+    t = r.trajectory
+    soc, tcl, tcat = (t[x].to_numpy()[1:] for x in ("soc", "t_cl_c", "t_cat_c"))
+    lo, hi = 0.6 - cfg["dp"]["soc_band"], 0.6 + cfg["dp"]["soc_band"]
+    cost = t.fuel_gps.sum() + np.sum(pen["soc_g"] * (np.maximum(max(lo, c["soc_min"]) - soc, 0) + np.maximum(soc - min(hi, c["soc_max"]), 0)))
+    cost += np.sum(pen["t_cl_g_per_c"] * (np.maximum(c["t_cl_min_c"] - tcl, 0) + np.maximum(tcl - c["t_cl_max_c"], 0)))
+    cost += np.sum(pen["t_cat_g_per_c"] * np.maximum(c["t_cat_min_c"] - tcat, 0))
+    tol = c["soc_end_rel_tol"] * 0.6
+    cost += pen["soc_end_g"] * max(0.6 - tol - soc[-1], soc[-1] - 0.6 - tol, 0)
+    assert r.summary["dp_policy_value_g"] == pytest.approx(cost, rel=1e-9)
+    assert r.summary["dp_value_gap_g"] == pytest.approx(r.summary["dp_value0_g"] - cost, rel=1e-9)
+    assert dp["dp_policy_value_g"] == pytest.approx(r.summary["dp_policy_value_g"], rel=1e-12)
 
 
 def test_dp_run_summary_reports_the_grid(udds_runs):

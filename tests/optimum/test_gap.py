@@ -32,6 +32,25 @@ def test_gap_table_by_hand(tmp_path):
     assert g.loc["bin7-normal-mpc-exact-hr5", "case"] == "B" and g.loc["bin7-normal-dp", "gap_g"] == 0
 
 
+def test_gap_table_says_which_window_each_run_met(tmp_path):
+    """SOC_end relative to SOC_init against the run's own common window, and the DP's grid error
+    as the bound below which a run would beat the optimum."""
+    w = {"soc_init": 0.6, "soc_end_window_rel": 0.003}
+    files = [_write(tmp_path, "bin8-eco-dp", fuel_g=75.0, fuel_corr_g=75.6, soc_end=0.5982, **w),
+             _write(tmp_path, "bin8-eco-rule", fuel_g=90.0, fuel_corr_g=89.0, soc_end=0.6021, **w),
+             _write(tmp_path, "bin8-eco-mpc-exact-hr5", fuel_g=74.9, fuel_corr_g=75.7, soc_end=0.5990, **w),
+             _write(tmp_path, "bin8-eco-ecms", fuel_g=74.0, fuel_corr_g=75.2, soc_end=0.5985, **w)]
+    g = gap_table(files, None, {("bin8", "eco"): 0.1}).set_index("run_id")
+    assert g.loc["bin8-eco-rule", "soc_end_rel_pct"] == pytest.approx(100 * (0.6021 / 0.6 - 1))   # +0.35 %
+    assert not g.loc["bin8-eco-rule", "in_window"] and g.loc["bin8-eco-dp", "in_window"]
+    assert g.loc["bin8-eco-rule", "window_pct"] == pytest.approx(0.3)
+    # 74.9 vs 75.0: -0.13 % raw, beyond the 0.1 % grid error; 74.0: -1.3 %
+    assert g.loc["bin8-eco-mpc-exact-hr5", "below_dp"] and g.loc["bin8-eco-ecms", "below_dp"]
+    assert not g.loc["bin8-eco-rule", "below_dp"]
+    g2 = gap_table(files, None, {("bin8", "eco"): 0.2}).set_index("run_id")
+    assert not g2.loc["bin8-eco-mpc-exact-hr5", "below_dp"]                  # within a 0.2 % grid error
+
+
 def test_gap_table_needs_the_dp_of_each_trip(tmp_path):
     with pytest.raises(ValueError, match="no DP optimum"):
         gap_table([_write(tmp_path, "bin8-eco-rule", fuel_g=1.0, fuel_corr_g=1.0)])

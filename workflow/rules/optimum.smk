@@ -66,7 +66,7 @@ rule optimum_gap:
 rule spread_run:
     """One paper MPC case with another solver / initialisation (tag: fatrop|ipopt + warm|cold)."""
     input:
-        unpack(lambda wc: wf.run_inputs(wc, RES, RUN_CODE)),
+        unpack(lambda wc: wf.run_inputs(wc, RES, RUN_CODE) | {"nlp": NLP_REPORT}),
     output:
         trajectory=f"{RES}/runs/{{run_id}}/trajectory.parquet",
         summary=f"{RES}/runs/{{run_id}}/summary.json",

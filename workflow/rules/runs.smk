@@ -1,17 +1,44 @@
 # Control runs (issue 5/6): one job per run of the sweep (conf/sweep/, cases from conf/case/).
 # run_id: <trip>-<normal|eco>-rule[-<tag>] or <trip>-<normal|eco>-mpc-<exact|estimated>-hr<H_r>[-<tag>];
 # trip bin<b> or bin<b>_q<pct> (several egos per bin), tag a condition of a conditions sweep.
+from iptm.pipeline.sweep import conditions_for
+
 RUNS = expand_runs(CFG)
 RUN_IDS = [r.run_id for r in RUNS]
 
 
 RUN_CODE = script_code("../scripts/run_case.py")
+# the NLP structures of the sweep's MPC runs: one per (H_r, conditions), whatever the trip
+MPC_VARIANTS = sorted({(r.h_r, r.tag or "") for r in RUNS if r.controller == "mpc"})
+NLP_REPORT = f"{RES}/mpc/nlp_compile.json"
+
+
+rule mpc_compile:
+    """Compile the MPC's NLP structures of the sweep that the cache lacks (iptm.control.nlp_compile):
+    needs no trip, so it runs beside the traffic simulation; a second run compiles nothing."""
+    input:
+        code=script_code("../scripts/mpc_compile.py"),
+    output:
+        report=NLP_REPORT,
+    params:
+        cfg=slices("vehicle", "constraints", "plant", "baseline", "mpc"),
+        variants=[(h, conditions_for(CFG, t or None)) for h, t in MPC_VARIANTS],
+    log:
+        f"{RES}/logs/mpc_compile.log",
+    benchmark:
+        f"{RES}/benchmarks/mpc_compile.tsv"
+    resources:
+        runtime=30,
+        mem_mb=2000,
+    script:
+        "../scripts/mpc_compile.py"
 
 
 rule run:
     """One closed-loop run of a controller on an ego trip."""
     input:
-        unpack(lambda wc: wf.run_inputs(wc, RES, RUN_CODE)),
+        # an MPC run also waits for the compiled NLPs (mpc_compile)
+        unpack(lambda wc: wf.run_inputs(wc, RES, RUN_CODE) | ({"nlp": NLP_REPORT} if "-mpc-" in wc.run_id else {})),
     output:
         trajectory=f"{RES}/runs/{{run_id}}/trajectory.parquet",
         summary=f"{RES}/runs/{{run_id}}/summary.json",

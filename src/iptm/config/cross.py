@@ -63,7 +63,17 @@ def _horizons(cfg: Mapping[str, Any]) -> list[str]:
     return errs
 
 
-CROSS_CHECKS: list[Callable[[Mapping[str, Any]], list[str]]] = [_bins, _soc, _horizons]
+def _terminal(cfg: Mapping[str, Any]) -> list[str]:
+    """The MPC aims inside the common terminal window: its back-off must leave a window."""
+    tol = cfg["constraints"]["soc_end_rel_tol"]
+    bo = cfg["mpc"]["backoff"]["soc_end_rel"]
+    if not bo < tol:
+        return [f"mpc.backoff.soc_end_rel = {bo}: leaves no terminal window; allowed: below "
+                f"constraints.soc_end_rel_tol = {tol} (the MPC aims at +-(tol - back-off) of SOC_init)"]
+    return []
+
+
+CROSS_CHECKS: list[Callable[[Mapping[str, Any]], list[str]]] = [_bins, _soc, _horizons, _terminal]
 
 
 def check_cross(cfg: Mapping[str, Any]) -> None:

@@ -1,25 +1,36 @@
 """Adaptive equivalent consumption minimisation strategy (A-ECMS): the non-predictive reference
 of the HEV energy-management literature (Paganelli et al. 2002; adaptive SOC feedback after
 Onori, Serrao and Rizzoni, "Hybrid Electric Vehicles: Energy Management Strategies", Springer
-2016, ch. 6).
+2016, ch. 6; thermal co-states after Serrao, Onori and Rizzoni, "ECMS as a realization of
+Pontryagin's minimum principle", 2009, and Kum, Peng and Bucknor 2011).
 
-Every step, with nothing known beyond the current step's demand, the controller picks the engine
-request that minimises the equivalent fuel rate
+Every step, with nothing known beyond the current step's demand and the trip's length (the
+destination, as a navigation system knows it: no speed preview), the controller picks the engine
+request that minimises the equivalent fuel of the step, the Hamiltonian of Pontryagin's principle
+with the states' co-states replaced by feedback laws::
 
-    J(u) = m_fuel(u) + s(t) * P_chem(u) / LHV
+    J(u) = m_fuel(u) dt + s(t) P_chem(u) dt / LHV - c_cl(T_cl) dT_cl(u) - c_cat(T_cat) dT_cat(u)
 
 over the same candidates as the DP (engine off, or on at a grid of powers from idle to what the
-pack can absorb), where P_chem = U_oc(SOC) * I is the chemical power the pack gives up (negative
-when charging) and the candidates' actual fuel, battery power and limits come from the plant's
-own functions (:func:`iptm.sim.plant.resolve_arrays`, :func:`iptm.sim.plant.engine_outputs`).
-The equivalence factor has SOC feedback, proportional and integral:
+pack can absorb). P_chem = U_oc(SOC) I is the chemical power the pack gives up (negative when
+charging); dT_cl(u), dT_cat(u) are the temperature changes the plant's own step makes over the
+step with candidate u (:func:`iptm.sim.plant.advance`, with its switching and limits from
+:func:`iptm.sim.plant.resolve_arrays`).
 
-    s(t) = s0 + kp (SOC_ref - SOC) + ki * integral (SOC_ref - SOC) dt,   SOC_ref = SOC_init
-
-``s0`` defaults (``null``) to the fuel cost of replacing pack energy at the engine's best
-efficiency through the electric path, 1 / (eta_eng,best * eta_path). Thermal rule: the
-baseline's (:meth:`iptm.control.rule_based.RuleBasedController.thermal_need`): while the coolant
-or the catalyst needs heat, only engine-on candidates are allowed.
+- **SOC**: s(t) = s0 + kp (SOC_ref - SOC) + ki * integral (SOC_ref - SOC) dt, SOC_ref = SOC_init;
+  ``s0`` defaults (``null``) to 1 / (eta_eng,best * eta_path), the fuel of replacing pack energy
+  at the engine's best efficiency through the electric path. Over the last ``end_approach_m`` of
+  the trip the proportional gain rises linearly to ``kp_end`` and the integral freezes, so that
+  the trip ends in the common terminal window (``constraints.soc_end_rel_tol``).
+- **Heat** (thermal awareness): while the coolant is less than ``t_cl_need_c`` above its floor
+  (or the catalyst less than ``t_cat_need_c`` above its light-off floor) a degree of it is worth
+  c = ``heat_value_scale`` x (the fuel an idling engine burns to raise it by one degree, from the
+  plant's own step at the floor), ramping linearly from 0 at the top of the band to c at the
+  floor. Engine operation that charges the pack at an efficient load then also pays in heat,
+  instead of a forced zero-load idle.
+- **Limits** (the MPC's, ``constraints`` plus ``mpc.backoff``): candidates whose next state
+  leaves the SOC box or falls below the coolant floor (once reached) or the catalyst floor (once
+  lit) are excluded while another candidate keeps them; if none does, the one that violates least.
 """
 from __future__ import annotations
 
@@ -27,11 +38,17 @@ import numpy as np
 from pydantic import Field
 
 from iptm.config.schema import Strict
-from iptm.control.rule_based import RuleBasedController, RuleBasedParams
-from iptm.sim.params import PlantSettings
-from iptm.sim.plant import Command, PlantState, engine_outputs, resolve_arrays
+from iptm.sim.params import Conditions, Constraints, PlantSettings
+from iptm.sim.plant import Command, PlantState, advance, engine_outputs, resolve_arrays
 from iptm.vehicle import models as m
 from iptm.vehicle.params import VehicleParams
+
+
+class ECMSMargins(Strict):
+    """How far inside the constraints the candidates must keep the next state (the MPC's back-off)."""
+    soc: float = Field(ge=0, le=0.05)
+    t_cl_c: float = Field(ge=0, le=5)
+    t_cat_c: float = Field(ge=0, le=20)
 
 
 class ECMSParams(Strict):
@@ -41,6 +58,12 @@ class ECMSParams(Strict):
     s_min: float = Field(gt=0)       # bounds of s (anti-windup: the integral stops at them)
     s_max: float = Field(gt=0)
     p_eng_step_w: float = Field(gt=0)   # candidate engine powers, spacing from idle
+    end_approach_m: float = Field(ge=0)  # terminal approach: the last this many metres of the trip
+    kp_end: float = Field(ge=0)          # proportional gain at the trip's end (linear ramp from kp)
+    t_cl_need_c: float = Field(ge=0)     # coolant heat is worth fuel within this band above its floor
+    t_cat_need_c: float = Field(ge=0)    # catalyst heat likewise above its light-off floor
+    heat_value_scale: float = Field(ge=0, le=10)  # x the idle engine's fuel per degree (1: physical)
+    margins: ECMSMargins
 
 
 def default_equivalence_factor(p: VehicleParams) -> float:
@@ -50,21 +73,55 @@ def default_equivalence_factor(p: VehicleParams) -> float:
     return 1.0 / (eta_best * p.electric.eta_path)
 
 
+def idle_heat_cost_g_per_c(p: VehicleParams, plant: PlantSettings, t_amb_c: float, heating: bool,
+                           t_cl_c: float, t_cat_c: float, soc: float) -> tuple[float, float]:
+    """Fuel (g) an idling engine burns per degree it adds to the coolant and to the catalyst over
+    one plant step, against the engine off, at the given state, at rest: the plant's own step
+    (whatever its thermal model). Returns (coolant g/C, catalyst g/C); inf where idling does not
+    heat that state."""
+    p_aux = float(m.aux_power_w(p, heating))
+    pe, on = np.array([0.0, 0.0]), np.array([False, True])
+    r = resolve_arrays(p, plant, pe, on, 0.0, p_aux, soc)
+    omega, tau, fuel = engine_outputs(p, r["p_eng_w"], r["engine_on"], t_cl_c)
+    (_, cl, cat), _ = advance(p, plant, soc, t_cl_c, t_cat_c, r["p_eng_w"], r["p_bat_w"], r["engine_on"],
+                              fuel, omega, tau, 0.0, t_amb_c, heating)
+    g = float(fuel[1] * plant.dt_s)
+    d_cl, d_cat = float(cl[1] - cl[0]), float(cat[1] - cat[0])
+    return (g / d_cl if d_cl > 0 else float("inf")), (g / d_cat if d_cat > 0 else float("inf"))
+
+
 class ECMSController:
     """Plant controller (``command(k, state) -> Command``)."""
 
     def __init__(self, params: ECMSParams, vehicle: VehicleParams, plant: PlantSettings,
-                 baseline: RuleBasedParams, soc_target: float):
+                 constraints: Constraints, soc_target: float, t_amb_c: float, heating: bool,
+                 trip_m: float | None = None):
         if params.s_min >= params.s_max:
             raise ValueError(f"ecms.s_min={params.s_min} must be below ecms.s_max={params.s_max}")
-        self.prm, self.p, self.plant = params, vehicle, plant
+        self.prm, self.p, self.plant, self.c = params, vehicle, plant, constraints
         self.soc_ref = float(soc_target)
+        self.t_amb_c, self.heating = float(t_amb_c), bool(heating)
+        self.trip_m = trip_m
         self.s0 = default_equivalence_factor(vehicle) if params.s0 is None else params.s0
         if not params.s_min <= self.s0 <= params.s_max:
             raise ValueError(f"ecms: s0={self.s0:.3f} outside [s_min, s_max] = [{params.s_min}, {params.s_max}]")
-        self.rule = RuleBasedController(baseline, vehicle, soc_target)  # for its thermal rule
+        c_cl, c_cat = idle_heat_cost_g_per_c(vehicle, plant, t_amb_c, heating, constraints.t_cl_min_c,
+                                             constraints.t_cat_min_c, soc_target)
+        self.heat_value = (params.heat_value_scale * c_cl if np.isfinite(c_cl) else 0.0,
+                           params.heat_value_scale * c_cat if np.isfinite(c_cat) else 0.0)
         self._integral = 0.0
+        self._cl_latched = self._cat_latched = False
         self.s_trace: list[float] = []
+
+    @classmethod
+    def for_trip(cls, params: ECMSParams, vehicle: VehicleParams, plant: PlantSettings,
+                 constraints: Constraints, conditions: Conditions, v_mps) -> "ECMSController":
+        """The controller of one trip: its length (the distance the plant integrates from the
+        1 Hz trace) is the destination it knows."""
+        v = np.asarray(v_mps, float)
+        trip_m = float(np.sum(0.5 * (v[1:] + v[:-1])) * plant.dt_s)
+        return cls(params, vehicle, plant, constraints, conditions.soc0, conditions.t_amb_c,
+                   conditions.heating, trip_m)
 
     def candidates(self, demand_w: float) -> tuple[np.ndarray, np.ndarray]:
         top = min(self.p.engine.p_max_w, max(demand_w + self.p.battery.p_chg_max_w, 0.0))
@@ -73,28 +130,58 @@ class ECMSController:
         on = np.concatenate([[False], np.ones(n + 1, bool)])
         return pe, on
 
-    def equivalence_factor(self, soc: float, dt: float) -> float:
+    def equivalence_factor(self, soc: float, dt: float, pos_m: float = 0.0) -> float:
         r = self.prm
         err = self.soc_ref - soc
-        s = self.s0 + r.kp * err + r.ki_per_s * (self._integral + err * dt)
-        if r.s_min < s < r.s_max:          # integrate only while unsaturated (anti-windup)
+        kp, share = r.kp, 0.0
+        if self.trip_m is not None and r.end_approach_m > 0:
+            share = float(np.clip(1.0 - (self.trip_m - pos_m) / r.end_approach_m, 0.0, 1.0))
+            kp = r.kp + share * (r.kp_end - r.kp)
+        s = self.s0 + kp * err + r.ki_per_s * (self._integral + (err * dt if share == 0.0 else 0.0))
+        if r.s_min < s < r.s_max and share == 0.0:   # integrate only while unsaturated (anti-windup)
             self._integral += err * dt
         return float(np.clip(s, r.s_min, r.s_max))
 
+    def heat_weights(self, t_cl_c: float, t_cat_c: float) -> tuple[float, float]:
+        """Fuel value (g) of one degree of coolant and of catalyst at the current temperatures."""
+        r, c = self.prm, self.c
+
+        def ramp(t, floor, band):
+            return 0.0 if band <= 0 else float(np.clip((floor + band - t) / band, 0.0, 1.0))
+        return (self.heat_value[0] * ramp(t_cl_c, c.t_cl_min_c, r.t_cl_need_c),
+                self.heat_value[1] * ramp(t_cat_c, c.t_cat_min_c, r.t_cat_need_c))
+
     def command(self, k: int, st: PlantState) -> Command:
-        p = self.p
-        s = self.equivalence_factor(st.soc, self.plant.dt_s)
+        p, c, mg = self.p, self.c, self.prm.margins
+        dt = self.plant.dt_s
+        s = self.equivalence_factor(st.soc, dt, st.pos_m)
         self.s_trace.append(s)
+        self._cl_latched |= st.t_cl_c >= c.t_cl_min_c - 1e-9
+        self._cat_latched |= st.t_cat_c >= c.t_cat_min_c - 1e-9
         pe, on = self.candidates(st.p_trac_w + st.p_aux_w)
         r = resolve_arrays(p, self.plant, pe, on, st.p_trac_w, st.p_aux_w, st.soc)
-        _, _, fuel = engine_outputs(p, r["p_eng_w"], r["engine_on"], st.t_cl_c)
+        omega, tau, fuel = engine_outputs(p, r["p_eng_w"], r["engine_on"], st.t_cl_c)
         p_bat = r["p_bat_w"]
+        (sn, cn, tn), _ = advance(p, self.plant, st.soc, st.t_cl_c, st.t_cat_c, r["p_eng_w"], p_bat,
+                                  r["engine_on"], fuel, omega, tau, st.v_mps, st.t_amb_c, self.heating)
         p_chem = m.open_circuit_voltage_v(p, st.soc) * m.battery_current_a(p, st.soc, p_bat)
-        j = fuel + s * p_chem / p.engine.lhv_j_per_kg * 1e3
+        w_cl, w_cat = self.heat_weights(st.t_cl_c, st.t_cat_c)
+        j = (fuel * dt + s * p_chem * dt / p.engine.lhv_j_per_kg * 1e3
+             - w_cl * (cn - st.t_cl_c) - w_cat * (tn - st.t_cat_c))
         j = np.where(np.isfinite(j), j, np.inf)
-        heat = self.rule.thermal_need(st)
-        if heat:
-            j = np.where(r["engine_on"], j, np.inf)
-        u = int(np.argmin(j))
+        # the MPC's limits on the next state (floors once reached), with its back-off
+        viol = (np.maximum(c.soc_min + mg.soc - sn, 0.0) + np.maximum(sn - c.soc_max + mg.soc, 0.0)
+                + 0.01 * np.maximum(cn - c.t_cl_max_c + mg.t_cl_c, 0.0))
+        if self._cl_latched:
+            viol = viol + 0.01 * np.maximum(c.t_cl_min_c + mg.t_cl_c - cn, 0.0)
+        if self._cat_latched:
+            viol = viol + 0.001 * np.maximum(c.t_cat_min_c + mg.t_cat_c - tn, 0.0)
+        u_free = int(np.argmin(j))
+        ok = viol <= 1e-12
+        if not ok.any():   # nothing keeps every limit: the candidates that violate least
+            ok = viol <= viol.min() + 1e-12
+        u = int(np.argmin(np.where(ok, j, np.inf)))
+        mode = "ecms" if u == u_free else "ecms_limit"   # a limit changed the choice
         return Command(p_eng_w=float(pe[u]), engine_on=bool(on[u]),
-                       info={"ecms_s": s, "mode": "ecms_thermal" if heat else "ecms"})
+                       info={"ecms_s": s, "ecms_heat_cl_g_per_c": w_cl, "ecms_heat_cat_g_per_c": w_cat,
+                             "mode": mode})

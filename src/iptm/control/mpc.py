@@ -37,8 +37,9 @@ solution shifted in time by 1 s (primal x0 and the multipliers lam_x0, lam_g0, m
 stage through absolute time).
 
 Fallback: a solve whose status is not success, whose output is not finite, or that raises, is a
-failure; a failed warm-started solve is retried once from the cold rule-based rollout
-(``fallback.retry_cold``; its time is added to the step's solve time). If that fails too, the
+failure; a failed warm-started solve gets the retries of ``fallback.retries`` in order (cheapest
+first: from the shifted previous solution with a relaxed tolerance and a few iterations, then a
+cold start with a bounded budget; their time adds to the step's). If they fail too, the
 controller applies the previous plan's battery power for this second (if that
 plan is at most ``fallback.max_plan_age`` s old and the policy is ``shifted_plan``), otherwise the
 charge-sustaining rule-based controller's command. Failures are logged and counted. A solve that
@@ -49,6 +50,7 @@ from __future__ import annotations
 
 import logging
 import math
+import os
 import time
 from dataclasses import dataclass, field
 
@@ -163,8 +165,7 @@ def _stage_function(p: VehicleParams, p_aux_w: float, t_amb_c: float, heating: b
 class _NLP:
     """One prebuilt solver for ``n`` stages (``n_short`` of 1 s + ``n - n_short`` long)."""
     n: int
-    solver: ca.Function
-    solver_cold: ca.Function
+    solvers: dict[str, ca.Function]   # "warm", "cold" (departure), "retry<i>" (fallback.retries)
     xi: np.ndarray        # (n+1, NX) indices of the states in w
     ui: np.ndarray        # (n, nu) indices of the controls in w
     gi_dyn: np.ndarray    # (n, NX)
@@ -179,8 +180,7 @@ class _NLP:
     ubg: np.ndarray
     key: str | None = None          # structure hash (compile.mode = cached)
     compiled: bool = False          # solvers run the cached compiled library
-    opts: dict | None = None        # nlpsol options of the warm / cold solver (for a reload)
-    cold_opts: dict | None = None
+    opts: dict | None = None        # nlpsol options of each solver (for a reload)
     expr: dict | None = None        # the (mapped, MX) NLP: what compile_missing generates code from
 
 
@@ -208,6 +208,8 @@ class MPCStats:
     fallback_kinds: dict[str, int] = field(default_factory=dict)
     infeasible: int = 0
     retries: int = 0
+    retry_kinds: dict[str, int] = field(default_factory=dict)   # retries run, by fallback.retries index
+    load1: list[float] = field(default_factory=list)   # the machine's 1-min load average during the run
     departure_ms: float | None = None      # the solve done before departure (not an on-road step)
     departure_cpu_ms: float | None = None
     departure_iters: int | None = None
@@ -269,6 +271,11 @@ class MPCController:
         n_comp = sum(n.compiled for n in self.nlps.values())
         log.info("MPC (%s, H_r=%d): built %d NLPs with long capacities %s in %.2f s (%d compiled)",
                  cfg.solver, cfg.h_r, len(self.nlps), sorted(self.nlps), self.build_s, n_comp)
+        missed = [f"n={n.n} key {n.key[:12]}" for n in self.nlps.values() if n.key and not n.compiled]
+        if missed:
+            log.warning("NLP cache miss in %s for %d of %d NLPs (%s): they run interpreted (same results, "
+                        "slower solves); the pipeline's mpc_compile rule compiles them", self.cache_dir,
+                        len(missed), len(self.nlps), ", ".join(missed))
 
     # --- NLP construction ---------------------------------------------------------------------
 
@@ -353,9 +360,6 @@ class MPCController:
             key = nlp_cache.structure_key(ca.Function("nlp", [nlp["x"], nlp["p"]], [nlp["f"], nlp["g"]]),
                                           cfg.solver, cc.compiler, cc.flags)
             lib = nlp_cache.lookup(self.cache_dir, key)
-            if lib is None:
-                log.warning("NLP cache miss (n=%d, key %s in %s): running the interpreted NLP; "
-                            "compile with benchmarks/mpc_solve.py --compile", n, key[:12], self.cache_dir)
         opts = dict(cfg.solver_options.get("common", {}))
         opts.setdefault("print_time", False)
         sub = dict(cfg.solver_options.get(cfg.solver, {}))
@@ -368,16 +372,22 @@ class MPCController:
         if cfg.jit:
             opts.update({"jit": True, "compiler": "shell",
                          "jit_options": {"flags": ["-O1"], "verbose": False}})
-        # the cold solves (trip start, retries) get a larger iteration budget: same NLP, own solver
-        cold_opts = {**opts, cfg.solver: {**sub, "max_iter": int(sub.get("max_iter", 100) * cfg.cold_iter_factor)}}
+        # the departure solve gets a larger iteration budget: same NLP, own solver; the retries
+        # after a failed warm solve their own budgets and tolerances (fallback.retries)
+        warm_sub = dict(sub)
         if cfg.warm_bound_push is not None and cfg.solver == "fatrop":
             # warm starts sit on their bounds (zero slacks): keep them there, not pushed inside
-            opts = {**opts, "fatrop": {**sub, "bound_push": cfg.warm_bound_push, "bound_frac": cfg.warm_bound_push}}
+            warm_sub.update(bound_push=cfg.warm_bound_push, bound_frac=cfg.warm_bound_push)
+        subs = {"warm": warm_sub, "cold": {**sub, "max_iter": int(sub.get("max_iter", 100) * cfg.cold_iter_factor)}}
+        for i, r in enumerate(cfg.fallback.retries):
+            subs[f"retry{i}"] = {**(warm_sub if r.start == "shifted" else sub), "max_iter": r.max_iter,
+                                 **({"tol": r.tol} if r.tol is not None else {})}
+        all_opts = {name: {**opts, cfg.solver: sb} for name, sb in subs.items()}
         src = nlp if lib is None else str(lib)
         if lib is not None:
-            opts.pop("expand", None); cold_opts.pop("expand", None)
-        solver = ca.nlpsol(f"mpc{n}", cfg.solver, src, opts)
-        solver_cold = ca.nlpsol(f"mpc{n}_cold", cfg.solver, src, cold_opts)
+            for o in all_opts.values():
+                o.pop("expand", None)
+        solvers = {name: ca.nlpsol(f"mpc{n}_{name}", cfg.solver, src, o) for name, o in all_opts.items()}
         b = self.p.battery
         lbx = np.zeros(nw); ubx = np.full(nw, np.inf)
         for k in range(n + 1):
@@ -395,8 +405,8 @@ class MPCController:
             ubg[gp_] = [self.p.engine.p_max_w * 1e-3 if ind else np.inf, b.p_dis_max_w * 1e-3,
                         np.inf, np.inf, np.inf, np.inf, np.inf]
         lbg[gi_end] = 0.0; ubg[gi_end] = np.inf
-        return _NLP(n, solver, solver_cold, xi, ui, gi_dyn, gi_path, gi_init, gi_end, nw, ng, lbx, ubx,
-                    lbg, ubg, key=key, compiled=lib is not None, opts=opts, cold_opts=cold_opts, expr=nlp)
+        return _NLP(n, solvers, xi, ui, gi_dyn, gi_path, gi_init, gi_end, nw, ng, lbx, ubx,
+                    lbg, ubg, key=key, compiled=lib is not None, opts=all_opts, expr=nlp)
 
     def _is_long_model(self, k: int) -> bool:
         """Whether stage k uses the long-stage model (``long_stage_model``, ``hull_long_stages``)."""
@@ -428,14 +438,13 @@ class MPCController:
             lib = nlp_cache.lookup(self.cache_dir, nlp.key)
             if lib is None:
                 # code from the mapped (not expanded) NLP: the stage terms appear once in it
-                gen = ca.nlpsol(f"gen{nlp.n}", self.cfg.solver, nlp.expr, {**nlp.opts, "expand": False})
+                gen = ca.nlpsol(f"gen{nlp.n}", self.cfg.solver, nlp.expr, {**nlp.opts["warm"], "expand": False})
                 lib, sec = nlp_cache.compile_solver(gen, nlp.key, self.cache_dir, cc.compiler, cc.flags,
                                                     {"n_stages": nlp.n, "h_r": self.cfg.h_r, "solver": self.cfg.solver})
                 total += sec
-            opts = {k: v for k, v in nlp.opts.items() if k != "expand"}
-            cold = {k: v for k, v in nlp.cold_opts.items() if k != "expand"}
-            nlp.solver = ca.nlpsol(f"mpc{nlp.n}", self.cfg.solver, str(lib), opts)
-            nlp.solver_cold = ca.nlpsol(f"mpc{nlp.n}_cold", self.cfg.solver, str(lib), cold)
+            nlp.solvers = {name: ca.nlpsol(f"mpc{nlp.n}_{name}", self.cfg.solver, str(lib),
+                                           {k: v for k, v in o.items() if k != "expand"})
+                           for name, o in nlp.opts.items()}
             nlp.compiled = True
         self.compile_s += total
         return total
@@ -576,11 +585,13 @@ class MPCController:
 
     # --- the controller --------------------------------------------------------------------------
 
-    def solve(self, k: int, state: PlantState, warm: bool | None = None):
+    def solve(self, k: int, state: PlantState, warm: bool | None = None, solver: str | None = None):
         """Solve the NLP of step k from ``state`` without changing the controller (no stats, no
         stored plan). ``warm``: start from the shifted previous solution (default: the config's
-        ``warm_start``) or from the cold rule-based rollout. Returns (nlp, stage params, result
-        dict or None, solution vector or None, status, success, iterations, solve ms)."""
+        ``warm_start``) or from the cold rule-based rollout. ``solver``: which of the NLP's solvers
+        (default "warm" for a warm start, else "cold"; "retry<i>" for fallback.retries[i]).
+        Returns (nlp, stage params, result dict or None, solution vector or None, status,
+        success, iterations, solve ms)."""
         pv = self.preview.at(k, state.p_trac_w)
         self.last_preview = pv
         levels = self._levels(state.t_cat_c, state.t_cl_c)
@@ -598,11 +609,10 @@ class MPCController:
         self._last_levels = levels
         t0, c0 = time.perf_counter(), time.process_time()
         try:
-            solver = nlp.solver if (use_warm and prev is not None) else nlp.solver_cold
-            res = solver(x0=w0, p=pvec, lbx=nlp.lbx, ubx=nlp.ubx, lbg=nlp.lbg, ubg=nlp.ubg,
-                             lam_x0=lx0, lam_g0=lg0)
+            fn = nlp.solvers[solver or ("warm" if (use_warm and prev is not None) else "cold")]
+            res = fn(x0=w0, p=pvec, lbx=nlp.lbx, ubx=nlp.ubx, lbg=nlp.lbg, ubg=nlp.ubg, lam_x0=lx0, lam_g0=lg0)
             solve_ms = (time.perf_counter() - t0) * 1e3
-            status, success, iters = _status(solver, self.cfg.solver)
+            status, success, iters = _status(fn, self.cfg.solver)
             w = np.asarray(res["x"]).ravel()
             success = success and bool(np.all(np.isfinite(w)))
         except RuntimeError as err:  # evaluation errors inside the solver
@@ -629,14 +639,18 @@ class MPCController:
             self.depart(state)
         nlp, sp, pv, res, w, status, success, iters, solve_ms = self.solve(k, state)
         cpu_ms = self.last_cpu_ms
-        retried = False
-        if not success and self.cfg.fallback.retry_cold and self._prev is not None and self.cfg.warm_start:
-            # a failed warm-started solve gets one retry from the cold rule-based rollout (a retry
-            # from the shifted plan with the cold solver's options took more iterations, issue 14)
-            nlp, sp, pv, res, w, status, success, it2, ms2 = self.solve(k, state, warm=False)
-            iters, solve_ms, retried = iters + max(it2, 0), solve_ms + ms2, True
-            cpu_ms += self.last_cpu_ms
-            self.stats.retries += 1
+        retried = 0
+        if self._prev is not None and self.cfg.warm_start:
+            # a failed warm-started solve: the retries, cheapest first, until one succeeds
+            for i, r in enumerate(self.cfg.fallback.retries):
+                if success:
+                    break
+                nlp, sp, pv, res, w, status, success, it2, ms2 = self.solve(
+                    k, state, warm=r.start == "shifted", solver=f"retry{i}")
+                iters, solve_ms, retried = iters + max(it2, 0), solve_ms + ms2, i + 1
+                cpu_ms += self.last_cpu_ms
+                self.stats.retries += 1
+                self.stats.retry_kinds[f"retry{i}"] = self.stats.retry_kinds.get(f"retry{i}", 0) + 1
         self.stats.solve_ms.append(solve_ms)
         self.stats.solve_cpu_ms.append(cpu_ms)
         self.stats.statuses.append(status)
@@ -686,6 +700,8 @@ class MPCController:
         if k == 0:
             self._t_loop0 = time.perf_counter()
         n = len(self.preview.v) - 1
+        if k % PROGRESS_EVERY == 0 or k + 1 == n:
+            self.stats.load1.append(os.getloadavg()[0])   # solve times depend on it: recorded beside them
         if (k + 1) % PROGRESS_EVERY == 0 or k + 1 == n:
             el = time.perf_counter() - self._t_loop0
             rate = (k + 1) / el if el > 0 else float("inf")

@@ -34,13 +34,24 @@ class Backoff(Strict):
     soc_end_rel: float = Field(ge=0, le=0.01)  # terminal window shrunk by this share of SOC_init
 
 
+class Retry(Strict):
+    """One retry after a failed warm-started solve: from the shifted previous solution (the failed
+    solve's own start) or from the cold rule-based rollout, with its own iteration budget and
+    (optionally relaxed) tolerance. The retries run in order until one succeeds; their time adds
+    to the step's."""
+    start: Literal["shifted", "cold"]
+    max_iter: int = Field(ge=1, le=1000)
+    tol: float | None = Field(default=None, gt=0, le=1.0)   # None: the solver's own tolerance
+
+
 class Fallback(Strict):
     """What the controller does when a solve fails (status not success, non-finite output, or
-    an exception inside the solver): ``shifted_plan`` applies the previous plan's input for this
-    second while one exists (at most ``max_plan_age`` s old), else the charge-sustaining rule-based
-    controller; ``rule`` always uses the rule-based controller."""
+    an exception inside the solver): first the ``retries``, cheapest first; if they fail too,
+    ``shifted_plan`` applies the previous plan's input for this second while one exists (at most
+    ``max_plan_age`` s old), else the charge-sustaining rule-based controller; ``rule`` always
+    uses the rule-based controller."""
     policy: Literal["shifted_plan", "rule"]
-    retry_cold: bool                    # retry a failed warm-started solve once from the cold guess
+    retries: list[Retry] = Field(max_length=4)
     max_plan_age: int = Field(ge=0, le=60)
 
 
@@ -95,12 +106,14 @@ class Compile(Strict):
     """Compiled NLP (C code of the NLP functions, built with the system C compiler into a shared
     library), cached on disk under the NLP's structure hash (see iptm.control.nlp_cache).
     ``cached``: a solver loads the library of its structure if the cache holds it, else runs the
-    interpreted NLP and logs the miss (compiling is an explicit step, never done while a run
-    builds its controller); ``off``: always interpreted."""
+    interpreted NLP and logs the miss (compiling is a step of its own, the pipeline's
+    ``mpc_compile`` rule, iptm.control.nlp_compile; never done while a run builds its
+    controller); ``off``: always interpreted."""
     mode: Literal["off", "cached"]
     cache_dir: str | None = None   # None: $IPTM_NLP_CACHE, else $XDG_CACHE_HOME/iptm/nlp (~/.cache)
     compiler: str = "gcc"
     flags: list[str]
+    ahead_trip_s: int = Field(default=600, ge=10, le=7200)   # mpc_compile covers trips up to this long
     interpreted: Literal["expanded", "mapped"] = "expanded"  # the NLP without compiled code: SX-expanded
     # (faster) or mapped stage functions (the same operations as the compiled code)
 
@@ -129,7 +142,7 @@ class MPCConfig(Strict):
     backoff: Backoff
     fallback: Fallback
     warm_start: bool
-    cold_iter_factor: float = Field(ge=1, le=20)  # iteration budget of cold solves / warm solves
+    cold_iter_factor: float = Field(ge=1, le=20)  # iteration budget of the departure solve / warm solves
     warm_bound_push: float | None = Field(default=None, gt=0, le=0.5)  # FATROP bound_push and bound_frac
     # of the warm-started solves only (None: the solver's own); cold solves keep the solver's
     infeasible_slack_tol: float = Field(gt=0)  # plan violation (SOC units or C) above which a solve is "infeasible"

@@ -1,15 +1,17 @@
 """Choose the A-ECMS feedback gains on standard cycles only (never on the corridor trips).
 
-    .venv/bin/python -m iptm.control.tune_ecms [--kp 10 30 100 300] [--ki 0.03 0.1 0.3 1]
+    .venv/bin/python -m iptm.control.tune_ecms [--kp 3 10 30] [--ki 0 0.01 0.03 0.1] [overrides]
 
-For each (kp, ki) on a grid: ECMS on UDDS and HWFET, at -7 C with heating (conf/conditions
-paper_winter) and at 24 C without; prints every combination's SOC-corrected fuel and
-|SOC_end - SOC_0| / SOC_0 per cycle, and the one with the least total corrected fuel among those
-that end within half the +-1 % window on UDDS at both temperatures (margin for trips the tuning
-did not see). HWFET is reported, not constrained: its final stop from 60 mph returns about 4 %
-SOC, which a controller with a fixed SOC reference cannot anticipate (a speed-dependent
-reference would, but leaves trips that end at speed, like the corridor egos, 2-3 % low). The
-chosen values go to conf/ecms/default.yaml by hand, with this command as their source.
+For each (kp, ki) on a grid: the A-ECMS on UDDS and HWFET, at -7 C with heating (conf/conditions
+paper_winter) and at 24 C without, from the paper's initial state; prints every combination's
+SOC-corrected fuel and SOC error per run, and chooses the least total SOC-corrected fuel among the
+combinations that are charge sustaining on every run by the baseline tuner's criteria
+(conf/tune_baseline.yaml, ``iptm.control.tune_baseline``), with the common terminal window
+(``constraints.soc_end_rel_tol``) in place of its band: |SOC / SOC_0 - 1| within the window at the
+start of each cycle's final deceleration to rest (a final stop returns the car's kinetic energy to
+the pack, whatever the controller held before; a trip that ends at speed ends there), and SAE
+J1711's charge balance at the end of the cycles it lists. The chosen values go to
+conf/ecms/default.yaml by hand, with this command as their source.
 """
 from __future__ import annotations
 
@@ -18,43 +20,58 @@ import itertools
 
 from iptm.config import load_config, validate_group
 from iptm.control.ecms import ECMSController
+from iptm.control.tune_baseline import final_deceleration_start, load_tune_config, nec_fuel_energy_rel
 from iptm.sim import PlantSetup
 from iptm.sim.cycles import load_cycle
 from iptm.sim.plant import simulate
 
-CONDITIONS = {"-7C_heat": [], "24C": ["conditions.t_amb_c=24", "conditions.heating=false",
-                                      "conditions.t_cl0_c=90", "conditions.t_cat0_c=400"]}
+
+def evaluate(setups, traces, ecms_cfg: dict, tune, window: float) -> tuple[float, bool, list[str]]:
+    """Total SOC-corrected fuel over every (ambient, cycle), whether every run is charge
+    sustaining, and one printable cell per run."""
+    prm = validate_group("ecms", ecms_cfg)
+    tot, ok, cells = 0.0, True, []
+    for st in setups.values():
+        for cyc, v in traces.items():
+            ctl = ECMSController.for_trip(prm, st.vehicle, st.plant, st.constraints, st.conditions, v)
+            res = simulate(st.vehicle, v, st.conditions, st.constraints, ctl, st.plant)
+            s, traj = res.summary, res.trajectory
+            fd = float(traj["soc"].iloc[final_deceleration_start(v)]) / s["soc_init"] - 1.0
+            good = abs(fd) <= window + 1e-12
+            if cyc in tune.constraints.nec_cycles:
+                good = good and abs(nec_fuel_energy_rel(st.vehicle, s["soc_init"], s["soc_end"], s["fuel_g"])) \
+                    <= tune.constraints.nec_fuel_energy_rel + 1e-12
+            tot += s["fuel_corr_g"]
+            ok = ok and good
+            cells.append(f"{s['fuel_corr_g']:7.1f}g {100 * fd:+5.2f}%{'' if good else '!'}")
+    return tot, ok, cells
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--kp", type=float, nargs="+", default=[10.0, 30.0, 100.0, 300.0])
-    ap.add_argument("--ki", type=float, nargs="+", default=[0.03, 0.1, 0.3, 1.0])
-    a = ap.parse_args()
-    cycles = {c: load_cycle(c).v_mps.to_numpy() for c in ("udds", "hwfet")}
-    setups = {}
-    for name, ov in CONDITIONS.items():
-        cfg = load_config(ov)
-        setups[name] = (PlantSetup.from_config(cfg), validate_group("baseline", cfg["baseline"]), cfg["ecms"])
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--kp", type=float, nargs="+", default=[3.0, 10.0, 30.0])
+    ap.add_argument("--ki", type=float, nargs="+", default=[0.0, 0.01, 0.03, 0.1])
+    ap.add_argument("overrides", nargs="*", help="Hydra overrides, e.g. ecms.kp_end=300")
+    a = ap.parse_args(argv)
+    tune = load_tune_config()
+    cfg = load_config(a.overrides)
+    traces = {c: load_cycle(c).v_mps.to_numpy(float) for c in tune.cycles}
+    setups = {name: PlantSetup.from_config({**cfg, "conditions": {**dict(cfg["conditions"]), "t_amb_c": amb.t_amb_c,
+                                                                   "heating": amb.heating}})
+              for name, amb in tune.ambients.items()}
+    window = float(cfg["constraints"]["soc_end_rel_tol"])
+    cols = [f"{c}@{n}" for n in setups for c in traces]
+    print(f"A-ECMS gains on {', '.join(cols)}; charge sustaining: |SOC/SOC_0 - 1| <= {100 * window:g} % before "
+          f"the final stop, J1711 on {tune.constraints.nec_cycles}")
+    print(f"{'kp':>6} {'ki':>6} {'fuel_corr g':>12} " + " ".join(f"{c:>17}" for c in cols))
     best = None
-    cols = [f"{c}@{t}" for t in setups for c in cycles]
-    print(f"{'kp':>6} {'ki':>6} {'fuel_corr g (sum)':>18} " + " ".join(f"{'dSOC% ' + c:>18}" for c in cols))
     for kp, ki in itertools.product(a.kp, a.ki):
-        tot, dmax, ds = 0.0, 0.0, []
-        for (_cond, (s, base, ecfg)), (cyc, v) in itertools.product(setups.items(), cycles.items()):
-            prm = validate_group("ecms", {**ecfg, "kp": kp, "ki_per_s": ki})
-            r = simulate(s.vehicle, v, s.conditions, s.constraints,
-                         ECMSController(prm, s.vehicle, s.plant, base, s.conditions.soc0), s.plant).summary
-            tot += r["fuel_corr_g"]
-            d = (r["soc_end"] - r["soc_init"]) / r["soc_init"] * 100
-            ds.append(d)
-            if cyc == "udds":
-                dmax = max(dmax, abs(d))
-        print(f"{kp:>6g} {ki:>6g} {tot:>18.2f} " + " ".join(f"{d:>18.2f}" for d in ds), flush=True)
-        if dmax <= 0.5 and (best is None or tot < best[2]):
-            best = (kp, ki, tot, dmax)
-    print("chosen (kp, ki, total corrected fuel g, max |dSOC| % on UDDS):" if best
-          else "no combination ends within 0.5 % on UDDS at both temperatures", best)
+        tot, ok, cells = evaluate(setups, traces, {**dict(cfg["ecms"]), "kp": kp, "ki_per_s": ki}, tune, window)
+        print(f"{kp:>6g} {ki:>6g} {tot:>12.2f} " + " ".join(f"{c:>17}" for c in cells), flush=True)
+        if ok and (best is None or tot < best[2]):
+            best = (kp, ki, tot)
+    print("chosen (kp, ki, total corrected fuel g):" if best else "no combination is charge sustaining on every run",
+          best)
 
 
 if __name__ == "__main__":

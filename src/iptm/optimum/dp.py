@@ -36,6 +36,7 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
+import scipy.sparse as sp
 
 from iptm.optimum.config import Axis, DPConfig
 from iptm.sim.params import Conditions, Constraints, PlantSettings
@@ -47,16 +48,19 @@ log = logging.getLogger(__name__)
 
 
 def axis_grid(lo: float, axis: Axis, refine: float = 1.0, nodes=()) -> np.ndarray:
-    """Grid from ``lo``: spacing ``axis.step / refine`` growing by ``axis.growth`` up to ``axis.max``
-    (the last point is ``axis.max``). ``nodes`` inside the range become grid points (the kinks of
-    the costs and models: constraint levels, the initial state, the terminal window), replacing
-    the nearest regular point when closer than a quarter spacing."""
+    """Grid from ``lo``: spacing ``axis.step / refine`` up to ``axis.uniform_to`` (from ``lo`` when
+    None), then growing by ``axis.growth`` per point up to ``axis.max`` (the last point is
+    ``axis.max``). ``nodes`` inside the range become grid points (the kinks of the costs and
+    models: constraint levels, the initial state, the terminal window), replacing the nearest
+    regular point when closer than a quarter spacing."""
     if not axis.max > lo:
         raise ValueError(f"grid max={axis.max} must be above its lower end {lo}")
     pts, h = [float(lo)], axis.step / refine
+    grow_from = lo if axis.uniform_to is None else axis.uniform_to
     while pts[-1] + 0.5 * h < axis.max:
         pts.append(pts[-1] + h)
-        h *= axis.growth ** (1.0 / refine)
+        if pts[-1] >= grow_from - 1e-9:
+            h *= axis.growth ** (1.0 / refine)
     pts[-1] = float(axis.max)
     g = list(pts)
     fixed = {g[0], g[-1]}
@@ -111,23 +115,70 @@ def _locate(grid: np.ndarray, q):
     return i, w
 
 
-def _weights_matrix(i, w, n: int, dtype) -> np.ndarray:
-    """Interpolation matrices M[..., q, g]: row q has 1 - w at g = i and w at g = i + 1."""
-    mat = np.zeros(i.shape + (n,), dtype)
-    np.put_along_axis(mat, i[..., None], (1.0 - w)[..., None].astype(dtype), axis=-1)
-    np.put_along_axis(mat, i[..., None] + 1, w[..., None].astype(dtype), axis=-1)
-    return mat
+def pchip_slopes(v: np.ndarray, grid: np.ndarray, axis: int) -> np.ndarray:
+    """Node derivatives of the monotone piecewise-cubic Hermite interpolant of ``v`` along
+    ``axis`` (Fritsch and Butland 1984, as scipy.interpolate.PchipInterpolator): the weighted
+    harmonic mean of the neighbouring secant slopes where they agree in sign, 0 where they do
+    not (a local extremum), shape-preserving one-sided three-point values at the ends. The
+    interpolant then stays within its cell's node values: no overshoot for the DP's minimum to
+    exploit."""
+    v = np.moveaxis(v, axis, -1)
+    h = np.diff(grid)
+    delta = np.diff(v, axis=-1) / h
+    d = np.zeros_like(v)
+    if len(grid) == 2:
+        d[...] = delta
+        return np.moveaxis(d, -1, axis)
+    w1, w2 = 2 * h[1:] + h[:-1], h[1:] + 2 * h[:-1]
+    dl, dr = delta[..., :-1], delta[..., 1:]
+    same = (np.sign(dl) * np.sign(dr)) > 0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        d[..., 1:-1] = np.where(same, (w1 + w2) / (w1 / dl + w2 / dr), 0.0)
+
+    def end(h0, h1, m0, m1):
+        e = ((2 * h0 + h1) * m0 - h0 * m1) / (h0 + h1)
+        e = np.where(np.sign(e) != np.sign(m0), 0.0, e)
+        return np.where((np.sign(m0) != np.sign(m1)) & (np.abs(e) > np.abs(3 * m0)), 3 * m0, e)
+    d[..., 0] = end(h[0], h[1], delta[..., 0], delta[..., 1])
+    d[..., -1] = end(h[-1], h[-2], delta[..., -1], delta[..., -2])
+    return np.moveaxis(d, -1, axis)
 
 
-def interp3(V: np.ndarray, grids, s, c, t) -> np.ndarray:
-    """Trilinear interpolation of V (Ns, Nc, Nt) at broadcastable query arrays (clamped)."""
-    (i, wi), (j, wj), (l, wl) = (_locate(g, q) for g, q in zip(grids, (s, c, t)))
-    i, j, l, wi, wj, wl = np.broadcast_arrays(i, j, l, wi, wj, wl)
-    out = 0.0
-    for di, fi in ((0, 1 - wi), (1, wi)):
-        for dj, fj in ((0, 1 - wj), (1, wj)):
-            for dl, fl in ((0, 1 - wl), (1, wl)):
-                out = out + fi * fj * fl * V[i + di, j + dj, l + dl]
+def stencil(grid: np.ndarray, q, kind: str = "linear"):
+    """Interpolation weights on a 1-D grid at queries ``q`` (clamped to the grid): ``linear``:
+    the cell's two node values; ``pchip``: the cubic Hermite form on the cell's two node values
+    and their :func:`pchip_slopes`. Returns (node indices, weights, channel) of shape
+    q.shape + (m,): channel 0 weighs a node value, 1 a node slope."""
+    i, w = _locate(grid, q)
+    if kind == "linear":
+        return np.stack([i, i + 1], axis=-1), np.stack([1.0 - w, w], axis=-1), np.zeros(i.shape + (2,), int)
+    h = grid[i + 1] - grid[i]
+    t2, t3 = w * w, w * w * w
+    wts = np.stack([2 * t3 - 3 * t2 + 1, -2 * t3 + 3 * t2, h * (t3 - 2 * t2 + w), h * (t3 - t2)], axis=-1)
+    return np.stack([i, i + 1, i, i + 1], axis=-1), wts, np.broadcast_to(np.array([0, 0, 1, 1]), i.shape + (4,))
+
+
+def augmented(V: np.ndarray, grids, kinds) -> np.ndarray:
+    """The node data interpolation reads: V (Ns, Nc, Nt), and its slopes along the one axis
+    interpolated ``pchip`` (if any) as a second channel: (channels, Ns, Nc, Nt)."""
+    axes = [a for a, k in enumerate(kinds) if k == "pchip"]
+    if not axes:
+        return V[None]
+    return np.stack([V, pchip_slopes(V, grids[axes[0]], axes[0]).astype(V.dtype)])
+
+
+def interp3(U: np.ndarray, grids, s, c, t, kinds=("linear", "linear", "linear")) -> np.ndarray:
+    """Interpolation at broadcastable query arrays (clamped) from node data ``U`` (Ns, Nc, Nt) or
+    :func:`augmented` (channels, Ns, Nc, Nt): the tensor product of each axis's :func:`stencil`."""
+    U = U[None] if U.ndim == 3 else U
+    (i, wi, ci), (j, wj, cj), (l, wl, cl) = (stencil(g, q, k) for g, q, k in zip(grids, (s, c, t), kinds))
+    shape = np.broadcast_shapes(i.shape[:-1], j.shape[:-1], l.shape[:-1])
+    out = np.zeros(shape)
+    for a in range(i.shape[-1]):
+        for b in range(j.shape[-1]):
+            for d in range(l.shape[-1]):
+                ch = ci[..., a] + cj[..., b] + cl[..., d]
+                out = out + wi[..., a] * wj[..., b] * wl[..., d] * U[ch, i[..., a], j[..., b], l[..., d]]
     return out
 
 
@@ -167,12 +218,15 @@ class DPProblem:
                                 nodes=(conditions.t_cat0_c, c.t_cat_min_c)))
         self.latched0 = conditions.t_cat0_c >= c.t_cat_min_c - 1e-9
         self.dtype = np.dtype(cfg.dtype)
-        self._split = False
-        self._last_unique = None
+        self.kinds = (cfg.interpolation.soc, cfg.interpolation.t_cl, cfg.interpolation.t_cat)
         self._split = self.check_coupling()
         if not self._split:
             log.warning("DP: the plant step couples SOC and the temperatures: evaluating it over the "
                         "whole grid product (slower)")
+
+    def interp(self, V: np.ndarray, s, c, t) -> np.ndarray:
+        """V (Ns, Nc, Nt) at states (broadcastable arrays), as the backward recursion interpolates."""
+        return interp3(augmented(V, self.grids, self.kinds), self.grids, s, c, t, self.kinds)
 
     # --- costs ----------------------------------------------------------------------------------
 
@@ -191,141 +245,156 @@ class DPProblem:
     def _pen_cat(self, t):
         return self.cfg.penalties.t_cat_g_per_c * np.maximum(self.c.t_cat_min_c - t, 0.0)
 
+    def _pen_end(self, s):
+        """The terminal window's penalty (SOC_N outside SOC_init x (1 +- soc_end_rel_tol))."""
+        lo, hi = self.soc_end
+        return self.cfg.penalties.soc_end_g * (np.maximum(lo - s, 0.0) + np.maximum(s - hi, 0.0))
+
     def terminal_value(self) -> np.ndarray:
         s = self.grids[0]
-        lo, hi = self.soc_end
-        vt = self.cfg.penalties.soc_end_g * (np.maximum(lo - s, 0.0) + np.maximum(s - hi, 0.0))
+        vt = self._pen_end(s)
         shape = (len(s), len(self.grids[1]), len(self.grids[2]))
         return np.broadcast_to(vt[:, None, None], shape).astype(self.dtype)
 
     # --- one step over the grid, through the plant ------------------------------------------------
 
     def _backward_step(self, k: int, v_next: np.ndarray) -> np.ndarray:
+        if not self._split:
+            return self._backward_step_joint(k, v_next)
+        S, C, T = self.grids
+        ns, nc, nt = len(S), len(C), len(T)
+        nct = nc * nt
+        dt = self.dtype
+        pe, _, sn, uniq, inv = self.soc_transitions(k, S)
+        fuel, cn, tn = self.thermal_transitions(k, uniq, C, T)                 # (Nq, Nc, Nt)
+        nq, nu = len(uniq), sn.shape[1]
+        cn, tn = cn.reshape(nq, nct), tn.reshape(nq, nct)
+        # interpolation in (T_cl, T_cat) of every distinct engine input: the tensor product of
+        # the axes' stencils on the flattened temperature grid (a sparse operator per input)
+        k_s, k_c, k_t = self.kinds
+        j, wj, cj = stencil(C, cn, k_c)                                      # (Nq, Nct, m_c)
+        l, wl, cl = stencil(T, tn, k_t)                                      # (Nq, Nct, m_t)
+        nnz = j.shape[-1] * l.shape[-1]
+        ind = ((cj[..., :, None] + cl[..., None, :]) * nct + j[..., :, None] * nt + l[..., None, :]).reshape(nq, nct * nnz)
+        dat = (wj[..., :, None] * wl[..., None, :]).reshape(nq, nct * nnz).astype(dt)
+        ptr_t = np.arange(0, nnz * nct + 1, nnz)
+        stage = (fuel.reshape(nq, nct) + self._pen_cl(cn)).astype(dt)        # (Nq, Nct)
+        pen_cat = self._pen_cat(tn).astype(dt)
+        lit = tn >= self.c.t_cat_min_c - 1e-9
+        pen_s = self._pen_soc(sn).astype(dt)                                  # (Ns, Nu)
+        i, w, _ = stencil(S, sn, k_s)                                        # (Ns, Nu, m_s)
+        w = w.astype(dt)
+        m_s = i.shape[-1]
+        n_layers = v_next.shape[0]
+        # node data per layer: values (and the pchip axis's slopes) side by side, (Ns, ch * Nct)
+        v2 = [np.ascontiguousarray(np.moveaxis(augmented(v, self.grids, self.kinds), 0, 1).reshape(ns, -1), dtype=dt)
+              for v in v_next]
+        n_col = v2[0].shape[1]
+        out = np.full((n_layers, ns, nct), np.inf, dt)
+        ptr_s = np.arange(0, m_s * ns + 1, m_s)
+        rows_all = np.arange(ns)
+        for u in range(nu):
+            # SOC first: the rows of V at every state's next SOC (its stencil's nodes)
+            s_op = sp.csr_matrix((w[:, u].ravel(), i[:, u].ravel(), ptr_s), shape=(ns, ns))
+            a = [s_op @ v for v in v2]                                        # (Ns, Nct) per layer
+            qs = inv[:, u]
+            groups = [(int(qs[0]), rows_all)] if np.all(qs == qs[0]) else \
+                [(int(q), np.flatnonzero(qs == q)) for q in np.unique(qs)]
+            for q, rows in groups:
+                m_t = sp.csr_matrix((dat[q], ind[q], ptr_t), shape=(nct, n_col))
+                w1 = (m_t @ a[-1][rows].T).T + stage[q]                        # (rows, Nct)
+                extra = pen_s[rows, u][:, None]
+                cand = [w1 + pen_cat[q] + extra]                               # latched layer
+                if n_layers == 2:   # not lit yet: no floor; latched where the next T_cat reaches it
+                    w0 = (m_t @ a[0][rows].T).T + stage[q]
+                    cand.insert(0, np.where(lit[q], w1, w0) + extra)
+                for lay, c_ in enumerate(cand):
+                    out[lay, rows] = np.minimum(out[lay, rows], c_)
+        return out.reshape(n_layers, ns, nc, nt)
+
+    def _backward_step_joint(self, k: int, v_next: np.ndarray) -> np.ndarray:
+        """The backward step over the whole grid product (a model change coupled SOC and the
+        temperatures): the plant step at every (state, control), trilinear interpolation."""
         S, C, T = self.grids
         ns, nc, nt = len(S), len(C), len(T)
         dt = self.dtype
-        # layout (soc, control, t_cl, t_cat)
-        soc = S[:, None, None, None]
-        tcl = C[None, None, :, None]
-        tcat = T[None, None, None, :]
-        self._last_unique = None
-        _, _, fuel, sn, cn, tn = self.transitions(k, soc, tcl, tcat)
-        nu = sn.shape[1]
-        uq = self._last_unique
-        if uq is not None and len(uq[1]) > 2 * nu:
-            uq = None  # many distinct engine inputs (discharge limit with SOC): per-state path
-        stage = (np.broadcast_to(fuel, (ns, nu, nc, 1)) + self._pen_cl(cn)).astype(dt) \
-            + self._pen_soc(sn).astype(dt)
-        pen_cat = self._pen_cat(tn).astype(dt)
+        _, _, fuel, sn, cn, tn = self.joint(k, S[:, None, None, None], C[None, None, :, None],
+                                            T[None, None, None, :])
+        nu = np.shape(sn)[1]
+        full = (ns, nu, nc, nt)
+        sn, cn, tn, fuel = (np.broadcast_to(x, full) for x in (sn, cn, tn, fuel))
+        stage = (fuel + self._pen_cl(cn) + self._pen_soc(sn)).astype(dt)
+        w1 = interp3(augmented(v_next[-1], self.grids, self.kinds), self.grids, sn, cn, tn, self.kinds).astype(dt)
         layers = []
-        n_layers = v_next.shape[0]
-        for lay in range(n_layers):
-            if lay == n_layers - 1:  # latched: the floor applies to the next T_cat
-                w = self._interp_next(v_next[-1], sn, cn, tn, uq)
-                q = w + stage + pen_cat
-            else:  # not lit yet: no floor; becomes latched where the next T_cat reaches it
-                lit = np.broadcast_to(tn >= self.c.t_cat_min_c - 1e-9, (ns, nu, 1, nt))
-                w1 = self._interp_next(v_next[-1], sn, cn, tn, uq)
-                w0 = self._interp_next(v_next[0], sn, cn, tn, uq)
-                q = np.where(lit, w1, w0) + stage
+        for lay in range(v_next.shape[0]):
+            if lay == v_next.shape[0] - 1:
+                q = w1 + stage + self._pen_cat(tn).astype(dt)
+            else:
+                w0 = interp3(augmented(v_next[0], self.grids, self.kinds), self.grids, sn, cn, tn,
+                             self.kinds).astype(dt)
+                q = np.where(tn >= self.c.t_cat_min_c - 1e-9, w1, w0) + stage
             layers.append(q.min(axis=1))
         return np.stack(layers)
 
-    def transitions(self, k: int, soc, tcl, tcat, split: bool | None = None):
-        """Controls of step k and the plant's response at states broadcast in the layout
-        (soc, control, t_cl, t_cat): returns (p_eng, on, fuel_g, soc_n, t_cl_n, t_cat_n).
-
-        ``split`` (default: once the coupling check passed): the plant step is evaluated in two
-        passes, SOC over (SOC, control) and the temperatures over the distinct resolved engine
-        inputs x (T_cl, T_cat), instead of over the whole product; exact while the plant's SOC
-        equation does not involve the temperatures and the thermal ones not SOC or P_bat
-        (checked against the joint evaluation at the first step, see :meth:`check_coupling`)."""
+    def soc_transitions(self, k: int, soc: np.ndarray):
+        """Controls of step k, the plant's next SOC at every (SOC, control), and the distinct
+        resolved engine inputs: (p_eng req, on req, soc_next (Ns, Nu), engine inputs (Nq, 2) =
+        (p_eng, on), index (Ns, Nu) of each (SOC, control)'s input). Temperatures are placeholders:
+        exact while the plant's SOC equation does not involve them (see :meth:`check_coupling`)."""
         pe, on = control_grid(self.cfg, self.p, float(self.demand[k] + self.p_aux))
-        pe4, on4 = pe[None, :, None, None], on[None, :, None, None]
-        r = resolve_arrays(self.p, self.plant, pe4, on4, self.demand[k], self.p_aux, soc)
-        args = (self.v[k], self.cond.t_amb_c, self.cond.heating)
-        split = self._split if split is None else split
-        if not split:
-            omega, tau, fuel = engine_outputs(self.p, r["p_eng_w"], r["engine_on"], tcl)
-            (sn, cn, tn), _ = advance(self.p, self.plant, soc, tcl, tcat, r["p_eng_w"], r["p_bat_w"],
-                                      r["engine_on"], fuel, omega, tau, *args)
-            return pe, on, fuel * self.dt, np.asarray(sn), np.asarray(cn), np.asarray(tn)
-        shape = np.broadcast_shapes(np.shape(soc), pe4.shape)          # (Ns, Nu, 1, 1)
-        p_eng = np.broadcast_to(r["p_eng_w"], shape)
-        e_on = np.broadcast_to(r["engine_on"], shape)
-        p_bat = np.broadcast_to(r["p_bat_w"], shape)
+        s2 = np.asarray(soc, float)[:, None]
+        r = resolve_arrays(self.p, self.plant, pe[None, :], on[None, :], self.demand[k], self.p_aux, s2)
+        shape = (len(s2), len(pe))
+        p_eng, e_on, p_bat = (np.broadcast_to(r[n], shape) for n in ("p_eng_w", "engine_on", "p_bat_w"))
         x0 = (self.cond.t_cl0_c, self.cond.t_cat0_c)
-        # pass 1: SOC over (SOC, control); the temperatures are placeholders
         omega, tau, fuel = engine_outputs(self.p, p_eng, e_on, x0[0])
-        (sn, _, _), _ = advance(self.p, self.plant, soc, x0[0], x0[1], p_eng, p_bat, e_on, fuel,
-                                omega, tau, *args)
-        # pass 2: temperatures over the distinct resolved engine inputs; SOC is a placeholder
+        (sn, _, _), _ = advance(self.p, self.plant, s2, x0[0], x0[1], p_eng, p_bat, e_on, fuel, omega, tau,
+                                self.v[k], self.cond.t_amb_c, self.cond.heating)
         pairs = np.stack([p_eng.ravel(), e_on.ravel().astype(float)], axis=1)
         uniq, inv = np.unique(pairs, axis=0, return_inverse=True)
+        return pe, on, np.broadcast_to(sn, shape), uniq, inv.reshape(shape)
+
+    def thermal_transitions(self, k: int, uniq: np.ndarray, tcl: np.ndarray, tcat: np.ndarray):
+        """Fuel (g over the step), next T_cl and next T_cat of each distinct engine input at every
+        (T_cl, T_cat): arrays (Nq, Nc, Nt). SOC and the battery power are placeholders (exact
+        while the thermal equations do not involve them). Over the full temperature product, so
+        a model in which the coolant and the catalyst interact is handled exactly."""
         ue, uo = uniq[:, 0][:, None, None], uniq[:, 1][:, None, None] > 0.5
         tcl3, tcat3 = np.reshape(tcl, (1, -1, 1)), np.reshape(tcat, (1, 1, -1))
         omega, tau, fuel = engine_outputs(self.p, ue, uo, tcl3)
         pb_dummy = self.demand[k] + self.p_aux - ue
         (_, cn, tn), _ = advance(self.p, self.plant, self.cond.soc0, tcl3, tcat3, ue, pb_dummy, uo,
-                                 fuel, omega, tau, *args)
-        inv = inv.reshape(shape[:2])
-        cn_q = np.broadcast_to(cn, (len(uniq), tcl3.shape[1], 1))
-        tn_q = np.broadcast_to(tn, (len(uniq), 1, tcat3.shape[2]))
-        cn, tn = cn_q[inv], tn_q[inv]                                   # (Ns, Nu, Nc, 1), (Ns, Nu, 1, Nt)
-        fuel = np.broadcast_to(fuel, (len(uniq), tcl3.shape[1], 1))[inv]
-        self._last_unique = (inv, np.asarray(cn_q)[:, :, 0], np.asarray(tn_q)[:, 0, :])
-        return pe, on, fuel * self.dt, np.asarray(sn), cn, tn
+                                 fuel, omega, tau, self.v[k], self.cond.t_amb_c, self.cond.heating)
+        full = (len(uniq), tcl3.shape[1], tcat3.shape[2])
+        return tuple(np.ascontiguousarray(np.broadcast_to(x, full)) for x in (fuel * self.dt, cn, tn))
+
+    def joint(self, k: int, soc, tcl, tcat):
+        """The plant step of every control of step k at states broadcast in the layout (soc,
+        control, t_cl, t_cat), evaluated jointly: (p_eng req, on req, fuel_g, soc_n, t_cl_n, t_cat_n)."""
+        pe, on = control_grid(self.cfg, self.p, float(self.demand[k] + self.p_aux))
+        pe4, on4 = pe[None, :, None, None], on[None, :, None, None]
+        r = resolve_arrays(self.p, self.plant, pe4, on4, self.demand[k], self.p_aux, soc)
+        omega, tau, fuel = engine_outputs(self.p, r["p_eng_w"], r["engine_on"], tcl)
+        (sn, cn, tn), _ = advance(self.p, self.plant, soc, tcl, tcat, r["p_eng_w"], r["p_bat_w"],
+                                  r["engine_on"], fuel, omega, tau, self.v[k], self.cond.t_amb_c,
+                                  self.cond.heating)
+        return pe, on, fuel * self.dt, np.asarray(sn), np.asarray(cn), np.asarray(tn)
 
     def check_coupling(self, k: int = 0, n_sample: int = 7, tol: float = 1e-9) -> bool:
-        """True if the two-pass evaluation equals the joint plant step at sample states of step k."""
+        """True if the split evaluation (:meth:`soc_transitions`, :meth:`thermal_transitions`)
+        equals the joint plant step at sample states of step k (every control)."""
         rng = np.random.default_rng(0)
         S, C, T = self.grids
         pick = lambda g: g[np.sort(rng.choice(len(g), min(n_sample, len(g)), replace=False))]
-        soc, tcl, tcat = pick(S)[:, None, None, None], pick(C)[None, None, :, None], pick(T)[None, None, None, :]
-        a = self.transitions(k, soc, tcl, tcat, split=False)
-        b = self.transitions(k, soc, tcl, tcat, split=True)
-        full = np.broadcast_shapes(*(np.shape(x) for x in a[3:]), *(np.shape(x) for x in b[3:]))
-        return all(np.allclose(np.broadcast_to(x, full), np.broadcast_to(y, full), rtol=0, atol=tol)
-                   for x, y in zip(a[2:], b[2:]))
-
-    def _interp_next(self, V: np.ndarray, sn, cn, tn, unique=None) -> np.ndarray:
-        """V (Ns, Nc, Nt) at the next states of every (state, control): (Ns, Nu, Nc, Nt).
-
-        ``unique`` = (inv, T_cl next (Nq, Nc), T_cat next (Nq, Nt)) of the distinct resolved
-        engine inputs: the temperature axes are then interpolated once per distinct input (two
-        matrix products over the whole grid), and the SOC axis by gathering rows."""
-        S, C, T = self.grids
-        ns, nc, nt = V.shape
-        nu = sn.shape[1]
-        if unique is not None:
-            inv, cq, tq = unique
-            j, wj = _locate(C, cq)
-            mb = _weights_matrix(j, wj, nc, V.dtype)                 # (Nq, Nc, Nc)
-            l, wl = _locate(T, tq)
-            mc = _weights_matrix(l, wl, nt, V.dtype)                 # (Nq, Nt, Nt)
-            a = np.tensordot(mb, V, axes=([2], [1]))                 # (Nq, Nc, Ns, Nt)
-            b = np.matmul(a, np.swapaxes(mc, 1, 2)[:, None])         # (Nq, Nc, Ns, Nt)
-            b = np.ascontiguousarray(np.swapaxes(b, 1, 2))           # (Nq, Ns, Nc, Nt)
-            sn2 = np.broadcast_to(sn[:, :, 0, 0], (ns, nu))
-            i, w = _locate(S, sn2)
-            w = w.astype(V.dtype)[..., None, None]
-            return b[inv, i] * (1 - w) + b[inv, i + 1] * w
-        separable = (sn.ndim == 4 and sn.shape[2:] == (1, 1) and cn.shape[3] == 1 and tn.shape[2] == 1)
-        if not separable:  # a model change coupled the states: general multilinear interpolation
-            full = (ns, nu, nc, nt)
-            return interp3(V, self.grids, *(np.broadcast_to(a, full) for a in (sn, cn, tn))).astype(V.dtype)
-        sn2 = np.broadcast_to(sn[:, :, 0, 0], (ns, nu))
-        cn3 = np.broadcast_to(cn[:, :, :, 0], (ns, nu, nc))
-        tn3 = np.broadcast_to(tn[:, :, 0, :], (ns, nu, nt))
-        i, w = _locate(S, sn2)
-        w = w.astype(V.dtype)[..., None, None]
-        w1 = V[i] * (1 - w) + V[i + 1] * w                         # (Ns, Nu, Nc, Nt)
-        j, wj = _locate(C, cn3)
-        mb = _weights_matrix(j, wj, nc, V.dtype)                     # (Ns, Nu, Nc, Nc)
-        w2 = np.matmul(mb, w1)
-        l, wl = _locate(T, tn3)
-        mc = _weights_matrix(l, wl, nt, V.dtype)                     # (Ns, Nu, Nt, Nt)
-        return np.matmul(w2, np.swapaxes(mc, -1, -2))
+        soc, tcl, tcat = pick(S), pick(C), pick(T)
+        _, _, fuel, sn, cn, tn = self.joint(k, soc[:, None, None, None], tcl[None, None, :, None],
+                                            tcat[None, None, None, :])
+        _, _, sn2, uniq, inv = self.soc_transitions(k, soc)
+        fuel2, cn2, tn2 = self.thermal_transitions(k, uniq, tcl, tcat)
+        full = (len(soc), sn2.shape[1], len(tcl), len(tcat))
+        split = (fuel2[inv], np.broadcast_to(sn2[:, :, None, None], full), cn2[inv], tn2[inv])
+        return all(np.allclose(np.broadcast_to(x, full), y, rtol=0, atol=tol)
+                   for x, y in zip((fuel, sn, cn, tn), split))
 
     # --- the recursion --------------------------------------------------------------------------
 
@@ -342,7 +411,7 @@ class DPProblem:
                 log.info("DP backward step %d/%d (%.1f s)", n - k, n, time.perf_counter() - t0)
         S, C, T = self.grids
         x0 = (self.cond.soc0, self.cond.t_cl0_c, self.cond.t_cat0_c)
-        v0 = float(interp3(values[0][-1 if self.latched0 else 0], self.grids, *x0))
+        v0 = float(self.interp(values[0][-1 if self.latched0 else 0], *x0))
         stats = {"dp_solve_s": time.perf_counter() - t0, "dp_solve_cpu_s": time.process_time() - c0,
                  "dp_grid_soc": len(S), "dp_grid_t_cl": len(C), "dp_grid_t_cat": len(T),
                  "dp_layers": n_layers, "dp_controls_max": int(max(len(control_grid(self.cfg, self.p, float(d + self.p_aux))[0])
@@ -359,11 +428,17 @@ class DPProblem:
 
 class DPPolicy:
     """The DP's policy as a plant controller: at the plant's actual state, the control that
-    minimises stage fuel + penalties + interpolated V_{k+1}, among the DP's control grid."""
+    minimises stage fuel + penalties + interpolated V_{k+1}, among the DP's control grid.
+
+    It also sums what the chosen controls cost on the plant (fuel + the penalties of the exact
+    next states, + the terminal penalty): the policy's value, the DP objective of the trajectory
+    actually driven, in ``sol.stats["dp_policy_value_g"]`` once the trip is done; beside V_0 (the
+    grid's estimate of the same objective) it shows the value function's own interpolation error."""
 
     def __init__(self, problem: DPProblem, sol: DPSolution):
         self.pb, self.sol = problem, sol
         self._latched = sol.latched0
+        self._value = 0.0
 
     def command(self, k: int, s: PlantState) -> Command:
         pb = self.pb
@@ -372,18 +447,23 @@ class DPPolicy:
                              f"the DP's {pb.demand[k]:.3f} W (different trace?)")
         if s.t_cat_c >= pb.c.t_cat_min_c - 1e-9:
             self._latched = True
-        pe, on, fuel, sn, cn, tn = pb.transitions(k, np.array(s.soc).reshape(1, 1, 1, 1),
-                                                    np.array(s.t_cl_c).reshape(1, 1, 1, 1),
-                                                    np.array(s.t_cat_c).reshape(1, 1, 1, 1))
+        pe, on, fuel, sn, cn, tn = pb.joint(k, np.array(s.soc).reshape(1, 1, 1, 1),
+                                            np.array(s.t_cl_c).reshape(1, 1, 1, 1),
+                                            np.array(s.t_cat_c).reshape(1, 1, 1, 1))
         sn, cn, tn, fuel = (np.broadcast_to(a, (1, len(pe), 1, 1)).ravel() for a in (sn, cn, tn, fuel))
         vn = self.sol.values[k + 1]
-        cost = fuel + pb._pen_soc(sn) + pb._pen_cl(cn)
+        stage = fuel + pb._pen_soc(sn) + pb._pen_cl(cn)
         if self._latched:
-            cost = cost + pb._pen_cat(tn) + interp3(vn[-1], pb.grids, sn, cn, tn)
+            stage = stage + pb._pen_cat(tn)
+            cost = stage + pb.interp(vn[-1], sn, cn, tn)
         else:
             lit = tn >= pb.c.t_cat_min_c - 1e-9
-            cost = cost + np.where(lit, interp3(vn[-1], pb.grids, sn, cn, tn),
-                                   interp3(vn[0], pb.grids, sn, cn, tn))
+            cost = stage + np.where(lit, pb.interp(vn[-1], sn, cn, tn), pb.interp(vn[0], sn, cn, tn))
         u = int(np.argmin(cost))
+        self._value += float(stage[u])
+        if k == len(pb.demand) - 1:   # the trip's last step: its terminal penalty, the total
+            self._value += float(pb._pen_end(sn[u]))
+            self.sol.stats["dp_policy_value_g"] = self._value
+            self.sol.stats["dp_value_gap_g"] = self.sol.value0_g - self._value
         return Command(p_eng_w=float(pe[u]), engine_on=bool(on[u]),
                        info={"dp_cost_to_go_g": float(cost[u])})

@@ -14,7 +14,8 @@ from iptm.vehicle import models as m
 from iptm.vehicle.params import VehicleParams
 
 GAP_COLUMNS = ["trip", "drive", "case", "run_id", "controller", "preview", "h_r", "fuel_g", "fuel_corr_g",
-               "soc_end", "dp_fuel_g", "dp_fuel_corr_g", "gap_g", "gap_pct", "gap_corr_g", "gap_corr_pct"]
+               "soc_end", "soc_end_rel_pct", "window_pct", "in_window", "dp_fuel_g", "dp_fuel_corr_g",
+               "gap_g", "gap_pct", "gap_corr_g", "gap_corr_pct", "dp_grid_error_pct", "below_dp"]
 
 
 def _case_names(cases: Mapping[str, Any] | None, drive: str, controller: str, preview: str | None) -> str:
@@ -35,8 +36,15 @@ def _load(files: Iterable[str | Path]) -> dict[str, dict]:
     return out
 
 
-def gap_table(summary_files: Iterable[str | Path], cases: Mapping[str, Any] | None = None) -> pd.DataFrame:
-    """One row per run (tagged runs excluded) with the DP optimum of its (trip, drive)."""
+def gap_table(summary_files: Iterable[str | Path], cases: Mapping[str, Any] | None = None,
+              grid_error_pct: Mapping[tuple[str, str], float] | None = None) -> pd.DataFrame:
+    """One row per run (tagged runs excluded) with the DP optimum of its (trip, drive).
+
+    Each run says which terminal window it met: ``soc_end_rel_pct`` = 100 (SOC_end / SOC_init - 1),
+    ``window_pct`` the common window it was held to (``constraints.soc_end_rel_tol``, from its
+    summary), ``in_window``. ``grid_error_pct`` (trip, drive) -> the DP's own grid error on raw
+    fuel (its change under refinement, the convergence table); ``below_dp`` flags a run whose raw
+    fuel is below the DP's by more than that error (a DP that is not the optimum)."""
     runs = _load(summary_files)
     dp = {(s["trip"], s["drive"]): s for s in runs.values() if s.get("controller") == "dp" and not s.get("tag")}
     rows = []
@@ -56,6 +64,11 @@ def gap_table(summary_files: Iterable[str | Path], cases: Mapping[str, Any] | No
         row["gap_pct"] = 100.0 * row["gap_g"] / row["dp_fuel_g"]
         row["gap_corr_g"] = row["fuel_corr_g"] - row["dp_fuel_corr_g"]
         row["gap_corr_pct"] = 100.0 * row["gap_corr_g"] / row["dp_fuel_corr_g"]
+        rel = 100.0 * (s["soc_end"] / s["soc_init"] - 1.0) if "soc_init" in s else float("nan")
+        win = 100.0 * s["soc_end_window_rel"] if s.get("soc_end_window_rel") is not None else float("nan")
+        row.update(soc_end_rel_pct=rel, window_pct=win, in_window=bool(abs(rel) <= win + 1e-9))
+        err = (grid_error_pct or {}).get((spec.trip, spec.drive), float("nan"))
+        row.update(dp_grid_error_pct=err, below_dp=bool(row["gap_pct"] < -abs(err)) if np.isfinite(err) else False)
         rows.append(row)
     df = pd.DataFrame(rows, columns=GAP_COLUMNS)
     order = {"dp": 0, "rule": 1, "ecms": 2, "mpc": 3}

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 from pathlib import Path
 from typing import Any, Callable, Iterable, Mapping
 
@@ -21,9 +22,10 @@ from iptm.pipeline.sweep import case_run, horizons, parse_run_id, sweep_trips, t
 SUMMARY_COLUMNS = ["run_id", "bin", "drive", "controller", "preview", "h_r", "fuel_g", "fuel_corr_g",
                    "engine_on_ratio", "soc_init", "soc_end", "t_cl_min_c", "t_cl_max_c", "t_cat_min_c",
                    "soc_max", "t_soc_max_s", "t_cl_end_c", "t_cat_end_c", "t_cat_mean_c", "ev_share_second_half",
-                   "violations", "solve_ms_median", "solve_ms_p95", "solve_ms_max", "fallbacks", "wall_s"]
+                   "violations", "solve_ms_median", "solve_ms_p95", "solve_ms_max", "fallbacks", "wall_s",
+                   "soc_end_window_rel", "load1_mean"]
 # columns that measure the machine, not the result: excluded from determinism and regression checks
-TIMING_COLUMNS = ["solve_ms_median", "solve_ms_p95", "solve_ms_max", "wall_s"]
+TIMING_COLUMNS = ["solve_ms_median", "solve_ms_p95", "solve_ms_max", "wall_s", "load1_mean"]
 CLAIM_COLUMNS = ["claim", "description", "paper", "ours", "band", "verdict", "basis"]
 RAW, CORR = "raw", "corrected"
 
@@ -288,9 +290,14 @@ def _r11(r, bins, b):
 
 
 def _r12(r, bins, b):
+    """Solve time per on-road step: the worst run's median and the largest step, with the
+    machine's load average while the MPC runs ran (the pipeline runs jobs side by side)."""
     mpc = r.df[r.df.controller == "mpc"]
     med, mx = float(mpc.solve_ms_median.max()), float(mpc.solve_ms_max.max())
-    return (f"median (worst run) {_fmt(med)} ms, max {_fmt(mx)} ms",
+    worst = mpc.run_id.iloc[int(np.argmax(mpc.solve_ms_median.to_numpy()))] if len(mpc) else "none"
+    load = mpc.load1_mean.dropna() if "load1_mean" in mpc else pd.Series(dtype=float)
+    where = f"; load average {load.min():.1f}-{load.max():.1f} on {os.cpu_count()} CPUs" if len(load) else ""
+    return (f"median (worst run, {worst}) {_fmt(med)} ms, max {_fmt(mx)} ms{where}",
             f"median <= {b['median_ms']} ms, max <= {b['max_ms']} ms (benchmark, machine-dependent)",
             med <= b["median_ms"] and mx <= b["max_ms"])
 

@@ -102,6 +102,7 @@ def summarize(p: VehicleParams, traj: pd.DataFrame, conditions: Conditions, c: C
         "duration_s": float(len(steps) * dt),
         "soc_init": float(traj["soc"].iloc[0]),
         "soc_end": float(traj["soc"].iloc[-1]),
+        "soc_end_window_rel": float(c.soc_end_rel_tol),   # the common terminal window the run was held to
         "engine_on_ratio": float(on.mean()) if len(on) else 0.0,
         "idle_s": float(idle.sum() * dt),
         "eta_engine_mean": eta_eng,

@@ -145,12 +145,13 @@ def execute_run(spec: RunSpec, cfg: Mapping[str, Any], trace: pd.DataFrame,
         ctl = RuleBasedController(base, vp, cond.soc0)
     elif spec.controller == "ecms":
         from iptm.control.ecms import ECMSController
-        ctl = ECMSController(validate_group("ecms", cfg["ecms"]), vp, plant, base, cond.soc0)
+        ctl = ECMSController.for_trip(validate_group("ecms", cfg["ecms"]), vp, plant, cons, cond,
+                                      trace["v_mps"].to_numpy(float))
     elif spec.controller == "dp":
         from iptm.optimum.dp import DPPolicy, DPProblem
         problem = DPProblem(vp, cond, cons, plant, validate_group("dp", cfg["dp"]), trace["v_mps"].to_numpy(float))
         sol = problem.solve()
-        extra_stats = dict(sol.stats)
+        extra_stats = sol.stats   # the policy adds its value to it while the plant runs it
         ctl = DPPolicy(problem, sol)
     else:
         from iptm.control.mpc import MPCController
@@ -175,7 +176,8 @@ def execute_run(spec: RunSpec, cfg: Mapping[str, Any], trace: pd.DataFrame,
         summary.update({"fallbacks": int(mpc_stats.fallbacks),
                         "fallback_kinds": dict(sorted(mpc_stats.fallback_kinds.items())),
                         "infeasible_solves": int(mpc_stats.infeasible),
-                        "cold_retries": int(mpc_stats.retries),
+                        "retries": int(mpc_stats.retries),
+                        "retry_kinds": dict(sorted(mpc_stats.retry_kinds.items())),
                         "solver": resolved["mpc"]["solver"],
                         "solver_iterations_median": float(np.median(it)) if len(it) else None,
                         "solver_iterations_max": float(it.max()) if len(it) else None,
@@ -183,7 +185,9 @@ def execute_run(spec: RunSpec, cfg: Mapping[str, Any], trace: pd.DataFrame,
                         "nlp_compiled": f"{sum(n.compiled for n in ctl.nlps.values())}/{len(ctl.nlps)}",
                         "mpc_departure_ms": mpc_stats.departure_ms,
                         "mpc_departure_cpu_ms": mpc_stats.departure_cpu_ms,
-                        "mpc_departure_iters": mpc_stats.departure_iters})
+                        "mpc_departure_iters": mpc_stats.departure_iters,
+                        "load1_mean": float(np.mean(mpc_stats.load1)) if mpc_stats.load1 else None,
+                        "load1_max": float(np.max(mpc_stats.load1)) if mpc_stats.load1 else None})
     else:
         summary.update(_solve_stats([]))
         summary.update({k.replace("solve_ms", "solve_cpu_ms"): v for k, v in _solve_stats([]).items()})

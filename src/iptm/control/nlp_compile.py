@@ -1,0 +1,90 @@
+"""Compile the MPC's NLPs of a sweep ahead of its runs (the pipeline's ``mpc_compile`` rule).
+
+An NLP's structure (:mod:`iptm.control.nlp_cache`: the serialized NLP, hence the vehicle, the
+ambient and heating of the run's conditions, the MPC config with its horizon H_r, and the number
+of long stages) does not depend on the trip: speeds, traction powers, stage durations, the initial
+state and the constraint levels are parameters. With ``mpc.capacities: ladder`` the long-stage
+capacities are fixed (``min_long_stages`` x ``bucket_factor``^i); a trip uses those up to the one
+that holds its first preview. So the NLPs of every run of a sweep are known before the traffic
+simulation has produced a single trip: one controller per (conditions, H_r) on a synthetic trace
+of ``mpc.compile.ahead_trip_s`` seconds builds the ladder up to the capacity of such a trip, and
+compiling what the cache lacks covers every trip up to that length (a longer trip runs its
+largest NLP interpreted, and its log says so).
+
+Cached by structure hash (``mpc.compile.cache_dir``, default ``~/.cache/iptm/nlp``): a second
+run, or a second checkout of the same code, compiles nothing. Without the configured C compiler
+on the machine nothing is compiled and the runs use the interpreted NLP: one log line says so.
+"""
+from __future__ import annotations
+
+import logging
+import os
+import shutil
+import time
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+import pandas as pd
+
+from iptm.config import validate_group
+from iptm.vehicle import models as m
+
+log = logging.getLogger(__name__)
+
+
+def synthetic_trace(duration_s: int, v_mps: float = 10.0) -> pd.DataFrame:
+    """A 1 Hz trace of ``duration_s`` seconds at constant speed (only its length matters here)."""
+    t = np.arange(int(duration_s) + 1, dtype=float)
+    return pd.DataFrame({"t_s": t, "pos_m": v_mps * t, "v_mps": np.full(len(t), v_mps)})
+
+
+def controller_for(groups: Mapping[str, Any], conditions: Mapping[str, Any], h_r: int, trace: pd.DataFrame):
+    """The MPC controller a run with these config groups, conditions and horizon builds (its NLPs)."""
+    from iptm.control.mpc import MPCController
+    from iptm.forecast.preview import PreviewBuilder
+    vp = validate_group("vehicle", groups["vehicle"])
+    cond = validate_group("conditions", conditions)
+    mcfg = validate_group("mpc", {**dict(groups["mpc"]), "h_r": int(h_r)})
+    pb = PreviewBuilder(vp, trace, mcfg.h_r, mcfg.preview_dt2_s, float(m.aux_power_w(vp, cond.heating)), "exact")
+    return MPCController(vp, cond, validate_group("constraints", groups["constraints"]),
+                         validate_group("plant", groups["plant"]), mcfg, pb,
+                         validate_group("baseline", groups["baseline"]))
+
+
+def compile_ahead(groups: Mapping[str, Any], variants: Sequence[tuple[int, Mapping[str, Any]]]) -> dict[str, Any]:
+    """Compile every NLP structure of the runs ``variants`` = [(H_r, conditions group), ...]
+    that the cache lacks. Returns a report: compiler, cache folder, and per structure its key,
+    stages, whether it was compiled now or found in the cache."""
+    mcfg = validate_group("mpc", groups["mpc"])
+    cc = mcfg.compile
+    report: dict[str, Any] = {"mode": cc.mode, "compiler": cc.compiler, "flags": list(cc.flags),
+                              "ahead_trip_s": cc.ahead_trip_s, "structures": []}
+    if cc.mode != "cached":
+        log.info("mpc.compile.mode = %s: the MPC runs the interpreted NLP, nothing to compile", cc.mode)
+        report["status"] = "off"
+        return report
+    found = shutil.which(cc.compiler)
+    if found is None:
+        log.warning("no C compiler %r on this machine (PATH): nothing compiled, the MPC runs the "
+                    "interpreted NLP (same results, slower solves); install one (Debian: apt-get "
+                    "install gcc) or set mpc.compile.compiler", cc.compiler)
+        report["status"] = "no compiler"
+        return report
+    report["compiler_path"] = found
+    trace = synthetic_trace(cc.ahead_trip_s)
+    t0 = time.perf_counter()
+    for h_r, cond in variants:
+        ctl = controller_for(groups, cond, h_r, trace)
+        before = {n.key: n.compiled for n in ctl.nlps.values()}
+        sec = ctl.compile_missing()
+        for n in ctl.nlps.values():
+            report["structures"].append({"key": n.key, "h_r": int(h_r), "stages": n.n,
+                                         "t_amb_c": cond["t_amb_c"], "heating": cond["heating"],
+                                         "compiled_now": not before[n.key]})
+        log.info("H_r %d, T_amb %.1f C: %d NLPs (%d found in the cache, %d compiled in %.1f s)", h_r,
+                 cond["t_amb_c"], len(before), sum(before.values()), sum(not v for v in before.values()), sec)
+    report["cache_dir"] = str(ctl.cache_dir) if variants else None
+    report["seconds"] = time.perf_counter() - t0
+    report["status"] = "compiled"
+    report["load1"] = os.getloadavg()[0]
+    return report
