@@ -6,8 +6,10 @@
 Each refinement runs in its own process (so the peak RSS is that refinement's): the DP's
 backward pass at ``dp.refine = r`` (every spacing of conf/dp divided by r), then its policy on
 the plant. Columns: grid sizes (SOC x T_cl x T_cat, most controls of a step), V_0 (the grid's
-estimate), the optimum fuel (raw and SOC-corrected, policy on the plant), its change against the
-previous refinement, wall and CPU seconds of the DP solve, peak RSS, the load average.
+estimate of the objective: fuel + penalties), the policy's value (the same objective of the
+trajectory the policy drives on the plant) and the gap V_0 - policy (the value function's own
+interpolation error), the optimum fuel (raw and SOC-corrected), its change against the previous
+refinement, wall and CPU seconds of the DP solve, peak RSS, the load average.
 """
 from __future__ import annotations
 
@@ -37,7 +39,8 @@ def one(trip: str, refine: float, overrides: list[str]) -> dict:
     wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     r = simulate(s.vehicle, v, s.conditions, s.constraints, DPPolicy(pb, sol), s.plant).summary
     return {"refine": refine, "grid": "x".join(str(len(g)) for g in pb.grids),
-            "controls": sol.stats["dp_controls_max"], "value0_g": sol.value0_g, "fuel_g": r["fuel_g"],
+            "controls": sol.stats["dp_controls_max"], "value0_g": sol.value0_g,
+            "policy_g": sol.stats["dp_policy_value_g"], "fuel_g": r["fuel_g"],
             "fuel_corr_g": r["fuel_corr_g"], "soc_end": r["soc_end"], "violations": len(r["violations"]),
             "solve_wall_s": wall, "solve_cpu_s": cpu,
             "peak_rss_mib": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
@@ -55,7 +58,8 @@ def main() -> None:
         print(json.dumps(one(a.trip, a.one, a.overrides)))
         return
     print(f"DP grid convergence on {a.trip} (overrides: {a.overrides or 'none'})")
-    hdr = (f"{'refine':>6} {'grid SxCxT':>12} {'ctrl':>4} {'V0 g':>8} {'fuel g':>8} {'corr g':>8} "
+    hdr = (f"{'refine':>6} {'grid SxCxT':>12} {'ctrl':>4} {'V0 g':>8} {'policy g':>8} {'V0-pol':>7} "
+           f"{'fuel g':>8} {'corr g':>8} "
            f"{'d fuel %':>8} {'d corr %':>8} {'SOC_end':>7} {'viol':>4} {'wall s':>7} {'cpu s':>7} "
            f"{'RSS MiB':>7} {'load':>5}")
     print(hdr)
@@ -67,6 +71,7 @@ def main() -> None:
         df = (100 * (row["fuel_g"] / prev["fuel_g"] - 1)) if prev else float("nan")
         dc = (100 * (row["fuel_corr_g"] / prev["fuel_corr_g"] - 1)) if prev else float("nan")
         print(f"{row['refine']:>6.2f} {row['grid']:>12} {row['controls']:>4d} {row['value0_g']:>8.2f} "
+              f"{row['policy_g']:>8.2f} {row['value0_g'] - row['policy_g']:>7.2f} "
               f"{row['fuel_g']:>8.2f} {row['fuel_corr_g']:>8.2f} {df:>8.2f} {dc:>8.2f} {row['soc_end']:>7.4f} "
               f"{row['violations']:>4d} {row['solve_wall_s']:>7.1f} {row['solve_cpu_s']:>7.1f} "
               f"{row['peak_rss_mib']:>7.0f} {row['load1']:>5.1f}", flush=True)

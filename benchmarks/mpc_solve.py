@@ -47,6 +47,20 @@ IDEAL = ["mpc.long_grid.kind=uniform", "mpc.dt2_s=1", "mpc.long_grid.far_after_s
 
 CONF_DIR: str | None = None
 
+# --levers: one change at a time from the default (conf/mpc/default.yaml), ranked by their effect
+# on the solve time per step, the iterations and the fuel
+LEVERS = {
+    "interpreted": ["mpc.compile.mode=off"],
+    "warm tol 1e-3": ["mpc.solver_options.fatrop.tol=1e-3"],
+    "warm max_iter 40": ["mpc.solver_options.fatrop.max_iter=40"],
+    "no warm bound push": ["mpc.warm_bound_push=null"],
+    "mu_init 1e-3": ["mpc.solver_options.fatrop.mu_init=1e-3"],
+    "far stages 30 s": ["mpc.long_grid.far_s=30"],
+    "far stages after 40 s": ["mpc.long_grid.far_after_s=40"],
+    "no hull model": ["mpc.long_stage_model=indicator"],
+    "cold retry only (300 it)": ["mpc.fallback.retries=[{start: cold, max_iter: 300}]"],
+}
+
 
 def _load(overrides):
     return load_config(overrides, config_dir=CONF_DIR)
@@ -132,6 +146,26 @@ def _stats(r, s) -> dict:
     }
 
 
+def rank_levers(df: pd.DataFrame, base: str) -> None:
+    """Each configuration against ``base`` on the same runs: change of the worst run's median and
+    largest step (process CPU ms: less sensitive to other jobs on the machine than wall time), of
+    the iterations, and of the SOC-corrected fuel; ranked by the median's change."""
+    b = df[df.config == base].set_index("run")
+    rows = []
+    for name, d in df[df.config != base].groupby("config"):
+        d = d.set_index("run")
+        rows.append({"lever": name, "d_cpu_med_pct": 100 * (d.cpu_med.max() / b.cpu_med.max() - 1),
+                     "d_cpu_max_pct": 100 * (d.cpu_max.max() / b.cpu_max.max() - 1),
+                     "d_it_med": float((d.it_med - b.it_med.loc[d.index]).mean()),
+                     "d_it_max": float(d.it_max.max() - b.it_max.max()),
+                     "d_fuel_corr_pct": float((100 * (d.fuel_corr_g / b.fuel_corr_g.loc[d.index] - 1)).mean()),
+                     "fallbacks": int(d.fallbacks.sum())})
+    r = pd.DataFrame(rows).sort_values("d_cpu_med_pct")
+    print(f"\nlevers against '{base}' (worst run's median / max CPU per step, iterations, fuel; load at end "
+          f"{os.getloadavg()[0]:.2f}):")
+    print(r.to_string(index=False, float_format=lambda x: f"{x:+.2f}"))
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--results", default="results", help="a paper pipeline run's results folder (ego trips)")
@@ -145,6 +179,8 @@ def main() -> None:
                          "re-simulated on the plant; ideal: the closed loop re-solving it every second")
     ap.add_argument("--fresh-reference", action="store_true", help="recompute a stored ideal closed loop")
     ap.add_argument("--compile", action="store_true", help="compile missing cached NLPs first")
+    ap.add_argument("--levers", action="store_true",
+                    help="configurations: the default and one change at a time (LEVERS), ranked at the end")
     ap.add_argument("--csv", default=None, help="write the table here (default RESULTS/benchmarks/mpc_solve.csv)")
     a = ap.parse_args()
     global CONF_DIR
@@ -152,9 +188,11 @@ def main() -> None:
     logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
     res = Path(a.results)
     configs = {}
-    for c in a.config or ["old=mpc=legacy", "new="]:
+    for c in a.config or ([] if a.levers else ["old=mpc=legacy", "new="]):
         name, _, ov = c.partition("=")
         configs[name] = [o for o in ov.split(",") if o]
+    if a.levers:
+        configs = {"default": [], **LEVERS, **configs}
     base = _load(a.override)
     runs = [r for r in expand(base) if r.controller == "mpc"]
     if a.runs:
@@ -242,6 +280,8 @@ def main() -> None:
     out = Path(a.csv) if a.csv else res / "benchmarks" / "mpc_solve.csv"
     atomic_write_text(df.to_csv(index=False), out)
     print(f"\nwrote {out}; load average at end {os.getloadavg()}")
+    if a.levers:
+        rank_levers(df, "default")
     for name in configs:
         d = df[df.config == name]
         ex = d[d.run.str.contains("-exact-")]

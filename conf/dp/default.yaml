@@ -15,7 +15,8 @@ t_cat: {step: 8.0, growth: 1.12, max: 1000.0, uniform_to: null}  # C, from min(t
                                                 # 250 C floor, coarse where it cannot bind
 p_eng_step_w: 500.0      # engine-power spacing of the control grid when on (from idle)
 p_eng_growth: 1.03       # spacing growth with power (the OOL's fuel is near linear above 15 kW)
-interpolation: {soc: linear, t_cl: linear, t_cat: linear}   # PENDING
+interpolation: {soc: linear, t_cl: pchip, t_cat: linear}   # PENDING
+check_refine: 1.5        # optimum_convergence: the DP again at every spacing / 1.5 (controls too)
 refine: 1.0              # divides every spacing above (benchmarks/dp_optimum.py sweeps it)
 dtype: float32           # value functions (fuel totals ~300 g: float32 resolves 1e-4 g)
 penalties:               # the MPC's exact penalties (same soft constraints as the MPC)

@@ -73,15 +73,17 @@ backoff:                 # ours: constraint tightening inside the MPC (plant mar
   soc: 0.002
   t_cl_c: 0.5
   t_cat_c: 2.0           # T_cat moves ~3 K/s with the engine on: larger back-off than T_cl
-  soc_end_rel: 0.0015    # aim inside the common terminal window (constraints.soc_end_rel_tol, +-0.3 %)
-                         # by this share of SOC_init: the plant ends within 0.1 % of SOC_init of the
-                         # plan's terminal SOC (model mismatch, a late or early predicted trip end)
+  soc_end_rel: 0.0005    # aim inside the common terminal window (constraints.soc_end_rel_tol, +-0.3 %)
+                         # by this share of SOC_init (so at +-0.25 %): on the paper runs the plant ends
+                         # within 0.02 % of SOC_init of the plan's terminal SOC. Every 0.1 % of SOC_init
+                         # the MPC ends above the DP (which ends at the window's lower edge) costs it
+                         # about 0.25 g of raw fuel (0.3 %) on a corridor trip
 fallback:
   policy: shifted_plan   # shifted_plan | rule (see MPCConfig.Fallback)
   retries:               # after a failed warm-started solve, in order until one succeeds (their
                          # time adds to the step's): MEASUREMENT PENDING
-    - {start: shifted, max_iter: 20, tol: 1.0e-3}
-    - {start: cold, max_iter: 60}
+    - {start: last, max_iter: 40, tol: 1.0e-3}
+    - {start: cold, max_iter: 100}
   max_plan_age: 10
 warm_start: true         # x0, lam_x0, lam_g0 from the previous solution shifted by 1 s
 cold_iter_factor: 3.0    # the departure solve (cold, before the trip) gets 3x max_iter

@@ -27,3 +27,11 @@ def test_bad_values_fail_with_a_clear_message(override, fragment):
 def test_unknown_group_option_is_reported():
     with pytest.raises(ConfigError, match="vehicle=tesla"):
         load_config(["vehicle=tesla"])
+
+
+def test_the_mpcs_terminal_back_off_must_leave_a_window():
+    """The MPC aims at SOC_init x (1 +- (soc_end_rel_tol - back-off)): a back-off at or above the
+    common window leaves none, and the error names both values."""
+    with pytest.raises(ConfigError, match="mpc.backoff.soc_end_rel = 0.003: leaves no terminal window"):
+        load_config(["mpc.backoff.soc_end_rel=0.003", "constraints.soc_end_rel_tol=0.003"])
+    load_config(["mpc.backoff.soc_end_rel=0.002", "constraints.soc_end_rel_tol=0.003"])

@@ -1,46 +1,121 @@
-"""A-ECMS: charge sustaining, the thermal rule, the equivalence factor's feedback."""
+"""A-ECMS: the MPC's limits, heat valued instead of a forced idle, the SOC feedback and its
+terminal approach, charge sustaining on the cycles it was tuned on."""
 import numpy as np
 import pytest
 
 from iptm.config import load_config, validate_group
-from iptm.control.ecms import ECMSController, default_equivalence_factor
+from iptm.control.ecms import ECMSController, default_equivalence_factor, idle_heat_cost_g_per_c
+from iptm.control.tune_baseline import final_deceleration_start
 from iptm.sim import PlantSetup
 from iptm.sim.cycles import load_cycle
-from iptm.sim.plant import simulate
+from iptm.sim.plant import PlantState, simulate
+from iptm.vehicle import models as m
+
+MILD = ["conditions.t_amb_c=24", "conditions.heating=false", "conditions.t_cl0_c=90", "conditions.t_cat0_c=400"]
 
 
-def _run(overrides, cycle):
-    cfg = load_config(overrides)
+def _controller(overrides=(), v=None):
+    cfg = load_config(list(overrides))
     s = PlantSetup.from_config(cfg)
-    base = validate_group("baseline", cfg["baseline"])
-    ctl = ECMSController(validate_group("ecms", cfg["ecms"]), s.vehicle, s.plant, base, s.conditions.soc0)
-    return simulate(s.vehicle, load_cycle(cycle).v_mps.to_numpy(), s.conditions, s.constraints, ctl, s.plant), ctl
+    v = load_cycle("udds").v_mps.to_numpy() if v is None else v
+    return ECMSController.for_trip(validate_group("ecms", cfg["ecms"]), s.vehicle, s.plant, s.constraints,
+                                   s.conditions, v), s, v
 
 
-@pytest.mark.parametrize("cycle,overrides", [
-    ("udds", []),
-    ("udds", ["conditions.t_amb_c=24", "conditions.heating=false", "conditions.t_cl0_c=90", "conditions.t_cat0_c=400"]),
-])  # not HWFET: its final stop from 60 mph returns ~4 % SOC no fixed-reference controller anticipates
-def test_ecms_is_charge_sustaining(cycle, overrides):
-    res, _ = _run(overrides, cycle)
-    s = res.summary
-    assert abs(s["soc_end"] - s["soc_init"]) <= 0.01 * s["soc_init"]
-    assert not [v for v in s["violations"] if v["constraint"].startswith("soc")]
+@pytest.fixture(scope="module")
+def udds_winter():
+    ctl, s, v = _controller()
+    return simulate(s.vehicle, v, s.conditions, s.constraints, ctl, s.plant), ctl, s
 
 
-def test_ecms_follows_the_thermal_rule_and_feedback():
-    res, ctl = _run([], "udds")
-    t = res.trajectory.iloc[:-1]
-    b = load_config([])["baseline"]
-    thermal = t["mode"] == "ecms_thermal"
-    assert thermal.any() and t.engine_on[thermal].all()         # heat needed: the engine runs
-    # the paper's rule starts the thermal mode (the baseline's warm-up start condition)
-    start = (t.t_cl_c <= b["t_cl_on_c"]) | (t.t_cat_c <= b["t_cat_on_c"])
-    assert thermal[start].all()
-    s = np.asarray(ctl.s_trace)
-    dev = t.soc.to_numpy() - ctl.soc_ref
-    lo, hi = dev < np.quantile(dev, 0.05), dev > np.quantile(dev, 0.95)
-    assert s[lo].mean() > s[hi].mean()                          # SOC feedback on s
+@pytest.mark.parametrize("overrides", [[], MILD])
+def test_ecms_is_charge_sustaining_before_the_final_stop(overrides, udds_winter):
+    """The tuning's criterion (iptm.control.tune_ecms): SOC within the common terminal window at
+    the start of UDDS's final deceleration to rest, at -7 C with heating and at 24 C."""
+    if overrides:
+        ctl, s, v = _controller(overrides)
+        res = simulate(s.vehicle, v, s.conditions, s.constraints, ctl, s.plant)
+    else:
+        res, _, s = udds_winter
+        v = load_cycle("udds").v_mps.to_numpy()
+    soc = res.trajectory.soc.to_numpy()
+    fd = soc[final_deceleration_start(v)] / soc[0] - 1
+    assert abs(fd) <= s.constraints.soc_end_rel_tol + 1e-12
+    assert not [x for x in res.summary["violations"] if x["constraint"] in ("soc_min", "soc_max")]
+
+
+def test_ecms_keeps_the_mpcs_thermal_limits(udds_winter):
+    """A winter UDDS from the paper's state (T_cl 50 C, T_cat 250 C): the coolant never below its
+    40 C floor, the catalyst never below light-off (both floors bind from t = 0)."""
+    res, ctl, s = udds_winter
+    t = res.trajectory
+    c = s.constraints
+    assert t.t_cl_c.min() >= c.t_cl_min_c - 1e-9 and t.t_cat_c.min() >= c.t_cat_min_c - 1e-9
+    assert not [x for x in res.summary["violations"] if x["constraint"].startswith("t_")]
+    assert (t["mode"] == "ecms_limit").any()        # the limits did change some choices
+
+
+def test_idle_heat_cost_by_hand(setup):
+    """Fuel per degree an idle engine adds at the floors, against an Euler step of the models'
+    own derivatives (the plant integrates RK4: the same to well within 1 % over one second)."""
+    p, c, plant, cond = setup.vehicle, setup.constraints, setup.plant, setup.conditions
+    g_cl, g_cat = idle_heat_cost_g_per_c(p, plant, cond.t_amb_c, cond.heating, c.t_cl_min_c, c.t_cat_min_c, 0.6)
+    fuel = float(m.fuel_rate_gps(p, 0.0, c.t_cl_min_c, 1.0))
+    omega, tau = float(m.engine_speed_radps(p, 0.0)), float(m.engine_torque_nm(p, 0.0))
+    d_cl = (m.coolant_derivative(p, c.t_cl_min_c, cond.t_amb_c, 0.0, 0.0, fuel, cond.heating)
+            - m.coolant_derivative(p, c.t_cl_min_c, cond.t_amb_c, 0.0, 0.0, 0.0, cond.heating))
+    d_cat = (m.catalyst_derivative(p, c.t_cat_min_c, cond.t_amb_c, 0.0, omega, tau, 1.0)
+             - m.catalyst_derivative(p, c.t_cat_min_c, cond.t_amb_c, 0.0, 0.0, 0.0, 0.0))
+    assert g_cl == pytest.approx(fuel / float(d_cl), rel=0.01)
+    assert g_cat == pytest.approx(fuel / float(d_cat), rel=0.01)
+    assert 1.0 < g_cl < 5.0 and 0.01 < g_cat < 0.1        # g per C: a 70 kJ/K coolant, a fast catalyst
+
+
+def test_valuing_heat_never_chooses_less_heat():
+    """Adding -w dT_cl(u) to every candidate's cost cannot pick a candidate that heats the coolant
+    less than the choice without it (revealed preference of an argmin): at states across a
+    winter UDDS, the heat-valuing controller's next T_cl (by its own one-step prediction) is never
+    below the heat-blind one's."""
+    hot, s, v = _controller()
+    cold, _, _ = _controller(["ecms.heat_value_scale=0"])
+    p, dt = s.vehicle, s.plant.dt_s
+    p_aux = float(m.aux_power_w(p, s.conditions.heating))
+    more = 0
+    for k in range(5, 400, 7):
+        p_trac = float(m.traction_power_w(p, m.wheel_power_w(p, v[k], v[k + 1], dt))[0])
+        st = PlantState(k, float(k), 0.0, float(v[k]), 0.6, 43.0, 300.0, True, p_trac, p_aux, s.conditions.t_amb_c)
+        for ctl in (hot, cold):
+            ctl._integral, ctl._cl_latched, ctl._cat_latched = 0.0, True, True
+        a, b = hot.command(k, st), cold.command(k, st)
+        assert hot.heat_weights(43.0, 300.0)[0] > 0
+
+        def t_next(cmd):
+            from iptm.sim.plant import advance, engine_outputs, resolve_command
+            u = resolve_command(p, s.plant, cmd, p_trac, p_aux, 0.6)
+            om, tau, fuel = engine_outputs(p, u.p_eng_w, u.engine_on, 43.0)
+            (_, cl, _), _ = advance(p, hot._predict, 0.6, 43.0, 300.0, u.p_eng_w, u.p_bat_w, u.engine_on, fuel, om, tau,
+                                    v[k], s.conditions.t_amb_c, s.conditions.heating)
+            return float(cl)
+        ta, tb = t_next(a), t_next(b)
+        assert ta >= tb - 1e-9
+        more += ta > tb + 1e-9
+    assert more > 0                                       # and it does heat more somewhere
+
+
+def test_soc_feedback_and_terminal_approach():
+    ctl, _, v = _controller(["ecms.kp=10", "ecms.ki_per_s=0.1", "ecms.kp_end=200", "ecms.end_approach_m=500"])
+    s0 = ctl.s0
+    # far from the destination: PI on the SOC error
+    assert ctl.equivalence_factor(0.59, 1.0, 0.0) == pytest.approx(s0 + 10 * 0.01 + 0.1 * 0.01)
+    assert ctl.equivalence_factor(0.61, 1.0, 0.0) < s0          # above target: battery energy cheaper
+    # at the destination: the end gain, the integral frozen (it holds 0.01 - 0.01 = 0 here)
+    integral = ctl._integral
+    assert ctl.equivalence_factor(0.59, 1.0, ctl.trip_m) == pytest.approx(s0 + 200 * 0.01 + 0.1 * integral)
+    assert ctl._integral == integral
+    # half-way through the approach: half-way between the gains
+    assert ctl.equivalence_factor(0.59, 1.0, ctl.trip_m - 250) == pytest.approx(s0 + 105 * 0.01 + 0.1 * integral)
+    d = float(np.sum(0.5 * (v[1:] + v[:-1])))
+    assert ctl.trip_m == pytest.approx(d)
 
 
 def test_default_equivalence_factor_by_hand(vehicle):

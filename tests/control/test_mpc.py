@@ -46,10 +46,12 @@ def test_constraints_hold_on_the_plant_within_margins(pair):
         assert v["magnitude"] <= limit, v
 
 
-def test_terminal_soc_within_one_percent(pair):
-    _, _, mpc, _ = pair
+def test_terminal_soc_within_the_common_window(pair):
+    """The MPC aims inside constraints.soc_end_rel_tol by its back-off and ends inside it."""
+    cfg, _, mpc, _ = pair
     s = mpc.summary
-    assert abs(s["soc_end"] - s["soc_init"]) <= 0.01 * s["soc_init"] + 1e-9
+    assert abs(s["soc_end"] - s["soc_init"]) <= cfg["constraints"]["soc_end_rel_tol"] * s["soc_init"] + 1e-9
+    assert s["soc_end_window_rel"] == cfg["constraints"]["soc_end_rel_tol"]
 
 
 def test_run_outputs(pair):
@@ -82,13 +84,32 @@ def test_infeasible_catalyst_floor_is_recorded_not_raised():
 
 
 def test_solver_failures_fall_back_and_are_counted():
-    cfg = load_config(["mpc.solver_options.fatrop.max_iter=1", "mpc.solver_options.ipopt.max_iter=1"])
+    cfg = load_config(["mpc.solver_options.fatrop.max_iter=1", "mpc.solver_options.ipopt.max_iter=1",
+                       "mpc.fallback.retries=[]"])
     r = execute_run(RunSpec("udds", "normal", "mpc", "exact", 5), cfg, _trace(30))
     st = r.trajectory["solver_status"].iloc[:-1]
     failed = (r.trajectory["mpc_fallback"].iloc[:-1] != "none").sum()
     assert r.summary["fallbacks"] == failed > 0
     assert sum(r.summary["fallback_kinds"].values()) == failed
     assert len(st) == 30
+
+
+def test_a_failed_warm_solve_is_retried_from_its_last_iterate():
+    """Warm solves cut at 3 iterations fail; the retry from the failed solve's last iterate (a few
+    more iterations at a relaxed tolerance) rescues them: no fallback, each retry counted, and a
+    retried step's iterations and time are the sum of its solves."""
+    ov = ["mpc.solver_options.fatrop.max_iter=3", "mpc.fallback.retries=[{start: last, max_iter: 60, tol: 1e-3}]",
+          "mpc.compile.mode=off"]
+    r = execute_run(RunSpec("udds", "normal", "mpc", "exact", 5), load_config(ov), _trace(30))
+    t = r.trajectory.iloc[:-1]
+    retried = t.mpc_retry > 0
+    assert retried.sum() > 0 and r.summary["retries"] == retried.sum() == r.summary["retry_kinds"]["retry0"]
+    assert r.summary["fallbacks"] == 0
+    assert (t.mpc_iter[retried] > 3).all()              # 3 warm iterations + the retry's
+    # without the retry the same failures fall back
+    r0 = execute_run(RunSpec("udds", "normal", "mpc", "exact", 5),
+                     load_config([*ov[:1], "mpc.fallback.retries=[]", "mpc.compile.mode=off"]), _trace(30))
+    assert r0.summary["fallbacks"] > 0
 
 
 def _warm_cold(vehicle, steps, overrides=()):

@@ -78,3 +78,23 @@ def test_cumulative_difference_and_loss_windows(vehicle):
     assert cum.diff_g.iloc[-1] == pytest.approx(3.0) and cum.diff_corr_g.iloc[-1] == pytest.approx(3.0)
     (t0, d), *_ = loss_windows(cum, width_s=30)
     assert d == pytest.approx(3.0) and 20 <= t0 <= 41
+
+
+def test_convergence_table_and_grid_error_by_hand(tmp_path):
+    from iptm.optimum.convergence import convergence_table, grid_errors
+    stats = {"dp_grid_soc": 201, "dp_grid_t_cl": 16, "dp_grid_t_cat": 23, "dp_controls_max": 43, "dp_solve_cpu_s": 30.0,
+             "dp_peak_rss_mb": 300.0}
+    d = tmp_path / "bin8-eco-dp"
+    d.mkdir()
+    (d / "summary.json").write_text(json.dumps({"trip": "bin8", "drive": "eco", "fuel_g": 74.0, "fuel_corr_g": 74.6,
+                                                "soc_end": 0.5982, "dp_value0_g": 74.3, "dp_policy_value_g": 74.0,
+                                                "dp_refine": 1.0, **stats}))
+    (tmp_path / "bin8-eco.json").write_text(json.dumps({"fuel_g": 73.963, "fuel_corr_g": 74.57, "soc_end": 0.5982,
+                                                        "dp_value0_g": 74.1, "dp_policy_value_g": 73.963,
+                                                        "dp_refine": 1.5, **stats, "dp_grid_soc": 301}))
+    t = convergence_table([(d / "summary.json", tmp_path / "bin8-eco.json")])
+    ref = t[t.level == "refined"].iloc[0]
+    assert ref.dfuel_pct == pytest.approx(100 * (73.963 / 74.0 - 1))          # -0.05 %
+    assert ref.value_gap_g == pytest.approx(74.1 - 73.963) and ref.grid == "301x16x23"
+    assert t[t.level == "default"].iloc[0].value_gap_g == pytest.approx(0.3)
+    assert grid_errors(t) == {("bin8", "eco"): pytest.approx(100 * (1 - 73.963 / 74.0))}

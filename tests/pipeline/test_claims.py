@@ -139,3 +139,15 @@ def test_r10_reports_peaks_ev_share_and_which_ends_hotter():
     assert c.loc["R10", "verdict"] == "info"
     assert "MPC SOC peak 0.780-0.780 at 50-50 s" in ours
     assert "MPC more in 8/8 pairs" in ours and "rule ends hotter in T_cl in 8/8 pairs, in T_cat in 8/8" in ours
+
+
+def test_claims_say_which_runs_met_the_common_terminal_window():
+    """Every run records the window it was held to (constraints.soc_end_rel_tol); a claim's basis
+    counts the runs of its pairs that met it and names those that did not."""
+    s = paper_like()
+    s["soc_end_window_rel"] = 0.003
+    s.loc[s.run_id == "bin7-normal-rule", "soc_end"] = 0.6021          # +0.35 %: outside +-0.3 %
+    c = claims_table(s, load_config(), TOL).set_index("claim")
+    assert "common terminal window +-0.3 %: 3/4 runs met it (outside: bin7-normal-rule +0.35 %)" in c.loc["R1", "basis"]
+    assert "common terminal window +-0.3 %: 4/4 runs met it" in c.loc["R4", "basis"]     # III vs II, both bins
+    assert c.loc["R1", "basis"].startswith("raw fuel (every pair within +-1 % SOC")     # still within +-1 %

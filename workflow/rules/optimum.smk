@@ -38,6 +38,47 @@ rule optimum_run:
         "../scripts/run_case.py"
 
 
+rule optimum_refine:
+    """The DP of one ego trip at the refined grid (dp.check_refine), for the convergence table."""
+    input:
+        trip=f"{RES}/ego/{{trip}}/trip_{{drive}}.parquet",
+        code=script_code("../scripts/optimum_refine.py"),
+    output:
+        json=f"{RES}/optimum/refine/{{trip}}-{{drive}}.json",
+    wildcard_constraints:
+        drive="normal|eco",
+    params:
+        cfg=slices("vehicle", "conditions", "constraints", "plant", "dp"),
+    log:
+        f"{RES}/logs/optimum_refine/{{trip}}-{{drive}}.log",
+    benchmark:
+        f"{RES}/benchmarks/optimum_refine/{{trip}}-{{drive}}.tsv"
+    resources:
+        runtime=30,
+        mem_mb=4000,
+    script:
+        "../scripts/optimum_refine.py"
+
+
+rule optimum_convergence:
+    """The DP's grid convergence on every trip: default vs refined grid, V_0 beside the policy's value."""
+    input:
+        default=expand(f"{RES}/runs/{{run_id}}/summary.json", run_id=DP_RUN_IDS),
+        refined=[f"{RES}/optimum/refine/{t}-{d}.json" for t, d in OPT_TRIPS],
+        code=script_code("../scripts/optimum_convergence.py"),
+    output:
+        csv=f"{RES}/tables/optimum_convergence.csv",
+    log:
+        f"{RES}/logs/optimum_convergence.log",
+    benchmark:
+        f"{RES}/benchmarks/optimum_convergence.tsv"
+    resources:
+        runtime=2,
+        mem_mb=500,
+    script:
+        "../scripts/optimum_convergence.py"
+
+
 rule optimum_gap:
     """Every run's fuel (raw and SOC-corrected) relative to the DP optimum of its trip; figures of
     the gaps and of where along the trip the exact-preview MPC loses against the DP."""
@@ -45,6 +86,7 @@ rule optimum_gap:
         summaries=expand(f"{RES}/runs/{{run_id}}/summary.json", run_id=RUN_IDS + DP_RUN_IDS + ECMS_RUN_IDS),
         trajectories=expand(f"{RES}/runs/{{run_id}}/trajectory.parquet",
                             run_id=DP_RUN_IDS + [r for r in MPC_RUN_IDS if "-exact-" in r]),
+        convergence=rules.optimum_convergence.output.csv,
         code=script_code("../scripts/optimum_gap.py"),
     output:
         csv=f"{RES}/tables/optimum_gap.csv",

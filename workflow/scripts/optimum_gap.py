@@ -11,13 +11,19 @@ from _common import setup_logging  # noqa: E402
 from iptm.config import validate_group  # noqa: E402
 from iptm.io import atomic_write_text, read_parquet  # noqa: E402
 from iptm.optimum import figures as fg  # noqa: E402
+from iptm.optimum.convergence import grid_errors  # noqa: E402
 from iptm.optimum.gap import cumulative_difference, gap_table, loss_windows  # noqa: E402
 from iptm.report.style import save  # noqa: E402
 
 log = setup_logging(snakemake)  # noqa: F821
 inp, out, p = snakemake.input, snakemake.output, snakemake.params  # noqa: F821
-gap = gap_table(inp.summaries, p.cfg["case"]["cases"])
-atomic_write_text(gap.to_csv(index=False, float_format="%.4f"), out.csv)
+gap = gap_table(inp.summaries, p.cfg["case"]["cases"], grid_errors(pd.read_csv(inp.convergence)))
+for r in gap[gap.below_dp].itertuples():
+    log.warning("%s: %.2f %% below the DP optimum of its trip, beyond the DP's grid error (%.3f %%)", r.run_id,
+                -r.gap_pct, r.dp_grid_error_pct)
+for r in gap[~gap.in_window].itertuples():
+    log.warning("%s ends outside the common terminal window: SOC_end %+.2f %% of SOC_init (window +-%.2f %%)",
+                r.run_id, r.soc_end_rel_pct, r.window_pct)
 veh = validate_group("vehicle", p.cfg["vehicle"])
 summ = {Path(f).parent.name: json.loads(Path(f).read_text()) for f in inp.summaries}
 traj = {Path(f).parent.name: read_parquet(f) for f in inp.trajectories}

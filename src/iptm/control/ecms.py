@@ -13,9 +13,9 @@ with the states' co-states replaced by feedback laws::
 
 over the same candidates as the DP (engine off, or on at a grid of powers from idle to what the
 pack can absorb). P_chem = U_oc(SOC) I is the chemical power the pack gives up (negative when
-charging); dT_cl(u), dT_cat(u) are the temperature changes the plant's own step makes over the
-step with candidate u (:func:`iptm.sim.plant.advance`, with its switching and limits from
-:func:`iptm.sim.plant.resolve_arrays`).
+charging); dT_cl(u), dT_cat(u) are the temperature changes the plant's own model makes over the step with
+candidate u (:func:`iptm.sim.plant.advance` in one RK4 step, with the plant's switching and limits
+from :func:`iptm.sim.plant.resolve_arrays`).
 
 - **SOC**: s(t) = s0 + kp (SOC_ref - SOC) + ki * integral (SOC_ref - SOC) dt, SOC_ref = SOC_init;
   ``s0`` defaults (``null``) to 1 / (eta_eng,best * eta_path), the fuel of replacing pack energy
@@ -99,6 +99,9 @@ class ECMSController:
         if params.s_min >= params.s_max:
             raise ValueError(f"ecms.s_min={params.s_min} must be below ecms.s_max={params.s_max}")
         self.prm, self.p, self.plant, self.c = params, vehicle, plant, constraints
+        # the candidates' next states: the plant's own step, one RK4 step over the second (the
+        # thermal time constants are minutes; the plant's substeps are for its switches)
+        self._predict = plant.model_copy(update={"substeps": 1})
         self.soc_ref = float(soc_target)
         self.t_amb_c, self.heating = float(t_amb_c), bool(heating)
         self.trip_m = trip_m
@@ -162,7 +165,7 @@ class ECMSController:
         r = resolve_arrays(p, self.plant, pe, on, st.p_trac_w, st.p_aux_w, st.soc)
         omega, tau, fuel = engine_outputs(p, r["p_eng_w"], r["engine_on"], st.t_cl_c)
         p_bat = r["p_bat_w"]
-        (sn, cn, tn), _ = advance(p, self.plant, st.soc, st.t_cl_c, st.t_cat_c, r["p_eng_w"], p_bat,
+        (sn, cn, tn), _ = advance(p, self._predict, st.soc, st.t_cl_c, st.t_cat_c, r["p_eng_w"], p_bat,
                                   r["engine_on"], fuel, omega, tau, st.v_mps, st.t_amb_c, self.heating)
         p_chem = m.open_circuit_voltage_v(p, st.soc) * m.battery_current_a(p, st.soc, p_bat)
         w_cl, w_cat = self.heat_weights(st.t_cl_c, st.t_cat_c)

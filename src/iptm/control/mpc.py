@@ -380,7 +380,7 @@ class MPCController:
             warm_sub.update(bound_push=cfg.warm_bound_push, bound_frac=cfg.warm_bound_push)
         subs = {"warm": warm_sub, "cold": {**sub, "max_iter": int(sub.get("max_iter", 100) * cfg.cold_iter_factor)}}
         for i, r in enumerate(cfg.fallback.retries):
-            subs[f"retry{i}"] = {**(warm_sub if r.start == "shifted" else sub), "max_iter": r.max_iter,
+            subs[f"retry{i}"] = {**(warm_sub if r.start != "cold" else sub), "max_iter": r.max_iter,
                                  **({"tol": r.tol} if r.tol is not None else {})}
         all_opts = {name: {**opts, cfg.solver: sb} for name, sb in subs.items()}
         src = nlp if lib is None else str(lib)
@@ -585,13 +585,15 @@ class MPCController:
 
     # --- the controller --------------------------------------------------------------------------
 
-    def solve(self, k: int, state: PlantState, warm: bool | None = None, solver: str | None = None):
+    def solve(self, k: int, state: PlantState, warm: bool | None = None, solver: str | None = None,
+              start: tuple | None = None):
         """Solve the NLP of step k from ``state`` without changing the controller (no stats, no
         stored plan). ``warm``: start from the shifted previous solution (default: the config's
-        ``warm_start``) or from the cold rule-based rollout. ``solver``: which of the NLP's solvers
-        (default "warm" for a warm start, else "cold"; "retry<i>" for fallback.retries[i]).
-        Returns (nlp, stage params, result dict or None, solution vector or None, status,
-        success, iterations, solve ms)."""
+        ``warm_start``) or from the cold rule-based rollout; ``start`` = (x0, lam_x0, lam_g0)
+        instead (a failed solve's last iterate). ``solver``: which of the NLP's solvers (default
+        "warm" for a warm start, else "cold"; "retry<i>" for fallback.retries[i]). Returns (nlp,
+        stage params, result dict or None, solution vector or None, status, success, iterations,
+        solve ms)."""
         pv = self.preview.at(k, state.p_trac_w)
         self.last_preview = pv
         levels = self._levels(state.t_cat_c, state.t_cl_c)
@@ -602,7 +604,7 @@ class MPCController:
         if not use_warm:
             self._prev = None
         try:
-            w0, lx0, lg0 = self._initial_guess(nlp, sp, x0, state.t_s, levels)
+            w0, lx0, lg0 = self._initial_guess(nlp, sp, x0, state.t_s, levels) if start is None else start
         finally:
             self._prev = prev
         pvec = np.concatenate([x0, levels, sp.ravel()])
@@ -645,8 +647,11 @@ class MPCController:
             for i, r in enumerate(self.cfg.fallback.retries):
                 if success:
                     break
+                last = None
+                if r.start == "last" and res is not None and w is not None and np.all(np.isfinite(w)):
+                    last = (w, np.asarray(res["lam_x"]).ravel(), np.asarray(res["lam_g"]).ravel())
                 nlp, sp, pv, res, w, status, success, it2, ms2 = self.solve(
-                    k, state, warm=r.start == "shifted", solver=f"retry{i}")
+                    k, state, warm=r.start != "cold", solver=f"retry{i}", start=last)
                 iters, solve_ms, retried = iters + max(it2, 0), solve_ms + ms2, i + 1
                 cpu_ms += self.last_cpu_ms
                 self.stats.retries += 1

@@ -36,10 +36,11 @@ class Backoff(Strict):
 
 class Retry(Strict):
     """One retry after a failed warm-started solve: from the shifted previous solution (the failed
-    solve's own start) or from the cold rule-based rollout, with its own iteration budget and
-    (optionally relaxed) tolerance. The retries run in order until one succeeds; their time adds
-    to the step's."""
-    start: Literal["shifted", "cold"]
+    solve's own start), from the failed solve's last iterate and multipliers (``last``; the
+    shifted solution when the last iterate is not finite), or from the cold rule-based rollout,
+    with its own iteration budget and (optionally relaxed) tolerance. The retries run in order
+    until one succeeds; their time adds to the step's."""
+    start: Literal["shifted", "last", "cold"]
     max_iter: int = Field(ge=1, le=1000)
     tol: float | None = Field(default=None, gt=0, le=1.0)   # None: the solver's own tolerance
 
@@ -51,7 +52,7 @@ class Fallback(Strict):
     ``max_plan_age`` s old), else the charge-sustaining rule-based controller; ``rule`` always
     uses the rule-based controller."""
     policy: Literal["shifted_plan", "rule"]
-    retries: list[Retry] = Field(max_length=4)
+    retries: list[Retry] = Field(max_length=6)
     max_plan_age: int = Field(ge=0, le=60)
 
 

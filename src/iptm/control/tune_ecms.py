@@ -1,11 +1,12 @@
 """Choose the A-ECMS feedback gains on standard cycles only (never on the corridor trips).
 
-    .venv/bin/python -m iptm.control.tune_ecms [--kp 3 10 30] [--ki 0 0.01 0.03 0.1] [overrides]
+    .venv/bin/python -m iptm.control.tune_ecms [--grid kp=3,10,30 ki_per_s=0,0.01,0.03] [overrides]
 
-For each (kp, ki) on a grid: the A-ECMS on UDDS and HWFET, at -7 C with heating (conf/conditions
+For each point of a grid over conf/ecms keys (default: the SOC feedback gains kp x ki_per_s): the
+A-ECMS on UDDS and HWFET, at -7 C with heating (conf/conditions
 paper_winter) and at 24 C without, from the paper's initial state; prints every combination's
 SOC-corrected fuel and SOC error per run, and chooses the least total SOC-corrected fuel among the
-combinations that are charge sustaining on every run by the baseline tuner's criteria
+points that are charge sustaining on every run by the baseline tuner's criteria
 (conf/tune_baseline.yaml, ``iptm.control.tune_baseline``), with the common terminal window
 (``constraints.soc_end_rel_tol``) in place of its band: |SOC / SOC_0 - 1| within the window at the
 start of each cycle's final deceleration to rest (a final stop returns the car's kinetic energy to
@@ -47,12 +48,23 @@ def evaluate(setups, traces, ecms_cfg: dict, tune, window: float) -> tuple[float
     return tot, ok, cells
 
 
+def _grid(items: list[str]) -> dict[str, list[float]]:
+    out = {}
+    for it in items:
+        key, _, vals = it.partition("=")
+        if not vals:
+            raise SystemExit(f"--grid {it!r}: write key=v1,v2,... (a conf/ecms key)")
+        out[key] = [float(v) for v in vals.split(",")]
+    return out
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--kp", type=float, nargs="+", default=[3.0, 10.0, 30.0])
-    ap.add_argument("--ki", type=float, nargs="+", default=[0.0, 0.01, 0.03, 0.1])
+    ap.add_argument("--grid", nargs="+", default=["kp=3,10,30", "ki_per_s=0,0.01,0.03,0.1"],
+                    help="key=v1,v2,... per conf/ecms key; the full product is evaluated")
     ap.add_argument("overrides", nargs="*", help="Hydra overrides, e.g. ecms.kp_end=300")
     a = ap.parse_args(argv)
+    grid = _grid(a.grid)
     tune = load_tune_config()
     cfg = load_config(a.overrides)
     traces = {c: load_cycle(c).v_mps.to_numpy(float) for c in tune.cycles}
@@ -61,17 +73,18 @@ def main(argv: list[str] | None = None) -> None:
               for name, amb in tune.ambients.items()}
     window = float(cfg["constraints"]["soc_end_rel_tol"])
     cols = [f"{c}@{n}" for n in setups for c in traces]
-    print(f"A-ECMS gains on {', '.join(cols)}; charge sustaining: |SOC/SOC_0 - 1| <= {100 * window:g} % before "
-          f"the final stop, J1711 on {tune.constraints.nec_cycles}")
-    print(f"{'kp':>6} {'ki':>6} {'fuel_corr g':>12} " + " ".join(f"{c:>17}" for c in cols))
+    print(f"A-ECMS on {', '.join(cols)}; charge sustaining: |SOC/SOC_0 - 1| <= {100 * window:g} % before "
+          f"the final stop, J1711 on {tune.constraints.nec_cycles}; fixed: {a.overrides or 'conf/ecms'}")
+    print(" ".join(f"{k:>10}" for k in grid) + f" {'fuel_corr g':>12} " + " ".join(f"{c:>17}" for c in cols))
     best = None
-    for kp, ki in itertools.product(a.kp, a.ki):
-        tot, ok, cells = evaluate(setups, traces, {**dict(cfg["ecms"]), "kp": kp, "ki_per_s": ki}, tune, window)
-        print(f"{kp:>6g} {ki:>6g} {tot:>12.2f} " + " ".join(f"{c:>17}" for c in cells), flush=True)
-        if ok and (best is None or tot < best[2]):
-            best = (kp, ki, tot)
-    print("chosen (kp, ki, total corrected fuel g):" if best else "no combination is charge sustaining on every run",
-          best)
+    for point in itertools.product(*grid.values()):
+        vals = dict(zip(grid, point))
+        tot, ok, cells = evaluate(setups, traces, {**dict(cfg["ecms"]), **vals}, tune, window)
+        print(" ".join(f"{v:>10g}" for v in point) + f" {tot:>12.2f} " + " ".join(f"{c:>17}" for c in cells),
+              flush=True)
+        if ok and (best is None or tot < best[1]):
+            best = (vals, tot)
+    print("chosen (values, total corrected fuel g):" if best else "no point is charge sustaining on every run", best)
 
 
 if __name__ == "__main__":

@@ -54,6 +54,7 @@ class DPConfig(Strict):
     p_eng_step_w: float = Field(gt=0)     # engine-power spacing of the control grid (engine on)
     p_eng_growth: float = Field(ge=1, le=2)  # each further spacing this times the previous
     refine: float = Field(gt=0, le=8)     # divides every spacing (grid convergence studies)
+    check_refine: float = Field(gt=1, le=4)  # the pipeline's convergence check: refine x this
     interpolation: Interpolation
     penalties: DPPenalties
     dtype: str = Field(pattern=r"^float(32|64)$")  # value-function precision

@@ -148,17 +148,36 @@ class Runs:
         s, so, basis = self._savings(case, ref, bin_, h_r)
         return s, f"{_fmt(s)} % ({RAW if basis == CORR else CORR} {_fmt(so)} %)"
 
+    def window_text(self) -> str:
+        """Which runs of the pairs compared since the last reset met the common terminal window
+        (``soc_end_window_rel`` of their summary, constraints.soc_end_rel_tol)."""
+        rids = sorted({self.trip_rid(c, t, h) for _, case, ref, b, h, _ in self.pairs for c in (case, ref)
+                       for t in self._trips(b)})
+        if not rids or "soc_end_window_rel" not in self.df:
+            return ""
+        rows = self.df.loc[rids]
+        rel = rows.soc_end / rows.soc_init - 1.0
+        win = rows.soc_end_window_rel.astype(float)
+        if win.isna().all():
+            return ""
+        out = [f"{rid} {100 * r:+.2f} %" for rid, r, w in zip(rids, rel, win) if not abs(r) <= w + 1e-12]
+        head = f"common terminal window +-{100 * float(win.max()):g} %: {len(rids) - len(out)}/{len(rids)} runs met it"
+        return head + (f" (outside: {', '.join(out)})" if out else "")
+
     def basis_text(self) -> str:
-        """What claims.csv's ``basis`` says for the pairs compared since the last reset."""
+        """What claims.csv's ``basis`` says for the pairs compared since the last reset: the fuel
+        basis, and which runs met the common terminal window."""
         if not self.pairs:
             return ""
+        win = self.window_text()
+        win = f"; {win}" if win else ""
         corr = [p for p in self.pairs if p[0] == CORR]
         if not corr:
-            return f"raw fuel (every pair within +-{100 * self.soc_tol:g} % SOC)"
+            return f"raw fuel (every pair within +-{100 * self.soc_tol:g} % SOC{win})"
         detail = sorted({f"bin {b} {c} vs {r}{'' if h == 5 else f' H_r={h}'}: {'/'.join(o)} outside"
                          for _, c, r, b, h, o in corr})
         head = "SOC-corrected fuel" if len(corr) == len(self.pairs) else "raw fuel, SOC-corrected where a run ends outside"
-        return f"{head} (+-{100 * self.soc_tol:g} % SOC; " + "; ".join(detail) + ")"
+        return f"{head} (+-{100 * self.soc_tol:g} % SOC; " + "; ".join(detail) + f"{win})"
 
 
 def _fmt(x: float) -> str:
@@ -294,7 +313,7 @@ def _r12(r, bins, b):
     machine's load average while the MPC runs ran (the pipeline runs jobs side by side)."""
     mpc = r.df[r.df.controller == "mpc"]
     med, mx = float(mpc.solve_ms_median.max()), float(mpc.solve_ms_max.max())
-    worst = mpc.run_id.iloc[int(np.argmax(mpc.solve_ms_median.to_numpy()))] if len(mpc) else "none"
+    worst = mpc.index[int(np.argmax(mpc.solve_ms_median.to_numpy()))] if len(mpc) else "none"
     load = mpc.load1_mean.dropna() if "load1_mean" in mpc else pd.Series(dtype=float)
     where = f"; load average {load.min():.1f}-{load.max():.1f} on {os.cpu_count()} CPUs" if len(load) else ""
     return (f"median (worst run, {worst}) {_fmt(med)} ms, max {_fmt(mx)} ms{where}",

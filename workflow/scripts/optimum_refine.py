@@ -1,0 +1,19 @@
+"""Rule optimum_refine: the DP of one trip at a refined grid (dp.check_refine), its policy on the plant."""
+import json
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).parent))
+from _common import setup_logging  # noqa: E402
+
+from iptm.io import atomic_write_text, read_parquet  # noqa: E402
+from iptm.optimum.convergence import refined_run  # noqa: E402
+
+sm = snakemake  # noqa: F821
+log = setup_logging(sm)
+v = read_parquet(sm.input.trip, ["t_s", "v_mps"])["v_mps"].to_numpy(float)
+out = refined_run(sm.params.cfg, v, float(sm.params.cfg["dp"]["check_refine"]))
+atomic_write_text(json.dumps(out, indent=1, sort_keys=True), sm.output.json)
+log.info("refined DP (x%s): grid %sx%sx%s, fuel %.3f g, V0 %.3f g, policy %.3f g, %.0f s CPU", sm.params.cfg["dp"]["check_refine"],
+         out["dp_grid_soc"], out["dp_grid_t_cl"], out["dp_grid_t_cat"], out["fuel_g"], out["dp_value0_g"],
+         out["dp_policy_value_g"], out["total_cpu_s"])
