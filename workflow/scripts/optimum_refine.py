@@ -15,5 +15,5 @@ v = read_parquet(sm.input.trip, ["t_s", "v_mps"])["v_mps"].to_numpy(float)
 out = refined_run(sm.params.cfg, v, float(sm.params.cfg["dp"]["check_refine"]))
 atomic_write_text(json.dumps(out, indent=1, sort_keys=True), sm.output.json)
 log.info("refined DP (x%s): grid %sx%sx%s, fuel %.3f g, V0 %.3f g, policy %.3f g, %.0f s CPU",
-         sm.params.cfg["dp"]["check_refine"], out["dp_grid_soc"], out["dp_grid_t_cl"], out["dp_grid_t_cat"], out["fuel_g"], out["dp_value0_g"],
-         out["dp_policy_value_g"], out["total_cpu_s"])
+         sm.params.cfg["dp"]["check_refine"], out["dp_grid_soc"], out["dp_grid_t_cl"], out["dp_grid_t_cat"],
+         out["fuel_g"], out["dp_value0_g"], out["dp_policy_value_g"], out["total_cpu_s"])
