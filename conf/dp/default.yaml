@@ -1,8 +1,11 @@
 # Dynamic-programming optimum of a whole known trip (SPEC 10.1). Method: src/iptm/optimum/dp.py.
-# Grid spacings are ours, from the convergence study (benchmarks/dp_optimum.py; README). Per axis
-# on bin 7 normal, first 150 s (fuel 38.610 g at SOC 0.002, T_cl 1 C, T_cat 4 C, P 1 kW): halving
-# the SOC step moved the optimum by -0.09 %, the control step by -0.14 %, the T_cl or T_cat step
-# by < 0.003 %: the temperatures need only coarse grids, SOC and the controls fine ones.
+# Grid spacings and interpolation are ours, from the convergence study on the paper's bin 8 eco trip,
+# the worst (benchmarks/dp_optimum.py; optimum fuel of the policy on the plant, one axis at a time
+# from this file's grid with linear interpolation: 75.09 g): T_cl 1 / 0.5 / 0.25 C uniform to 62 C
+# 74.10 / 74.00 / 73.98 g (linear interpolation smears the value of a state that moves tenths of a
+# degree per step: first order in the spacing); the same grid with monotone-cubic (pchip) T_cl
+# 73.97 g, pchip at 1 C 73.96 g; then SOC 0.0005 73.97 g, T_cat 4 C and controls 250 W < 0.02 %.
+# The pipeline re-checks every trip at every spacing / check_refine (tables/optimum_convergence.csv).
 soc_step: 0.001          # SOC grid spacing, uniform from constraints.soc_min to soc_max
 soc_band: 0.1            # documented reduction: the SOC grid covers SOC_0 +- 0.1 only (within the
                          # 0.4-0.8 box). Evidence: on the paper trips the DP's SOC stays within
@@ -15,7 +18,8 @@ t_cat: {step: 8.0, growth: 1.12, max: 1000.0, uniform_to: null}  # C, from min(t
                                                 # 250 C floor, coarse where it cannot bind
 p_eng_step_w: 500.0      # engine-power spacing of the control grid when on (from idle)
 p_eng_growth: 1.03       # spacing growth with power (the OOL's fuel is near linear above 15 kW)
-interpolation: {soc: linear, t_cl: pchip, t_cat: linear}   # PENDING
+interpolation: {soc: linear, t_cl: pchip, t_cat: linear}   # per axis: linear | pchip
+                         # (pchip: monotone cubic, one temperature axis; see the header)
 check_refine: 1.5        # optimum_convergence: the DP again at every spacing / 1.5 (controls too)
 refine: 1.0              # divides every spacing above (benchmarks/dp_optimum.py sweeps it)
 dtype: float32           # value functions (fuel totals ~300 g: float32 resolves 1e-4 g)

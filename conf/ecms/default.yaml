@@ -12,7 +12,10 @@ kp_end: 100.0           # proportional gain at the destination
 t_cl_need_c: 8.0        # coolant heat has value within 8 C above the floor (constraints.t_cl_min_c)
 t_cat_need_c: 50.0      # catalyst heat within 50 C above light-off (constraints.t_cat_min_c)
 heat_value_scale: 1.0   # x the fuel an idling engine burns per degree (the plant's own step)
-margins:                # the MPC's back-off from the constraints
+limits:                 # the MPC's soft state limits: its back-off and its exact penalties
   soc: ${mpc.backoff.soc}
   t_cl_c: ${mpc.backoff.t_cl_c}
   t_cat_c: ${mpc.backoff.t_cat_c}
+  soc_g: ${mpc.penalties.soc_g}
+  t_cl_g_per_c: ${mpc.penalties.t_cl_g_per_c}
+  t_cat_g_per_c: ${mpc.penalties.t_cat_g_per_c}

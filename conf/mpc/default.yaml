@@ -12,10 +12,16 @@ long_stage_model: hull        # engine in the long (dt2_s) stages: indicator (as
                               # hull of engine-off and the OOL; see src/iptm/control/mpc.py).
                               # Paper runs, exact preview: gap to the DP +0.25..+1.33 % -> -0.62..+0.35 %
                               # (with the grid below; issue 14 note)
-hull_long_stages: 6           # hull: the first this many long stages only (null: all). All: the
-                              # far plan counts on cheap engine work "later" and, with a forecast
-                              # that ends the trip late, drains the battery (bin8 estimated +6..+10 %
-                              # over the DP); 6 (= far_after_s / dt2_s): bin 8 estimated +1.1..+2.2 %
+hull_long_stages:             # hull: the first this many long stages only (null: all), per preview.
+  exact: null                 # A known demand profile: every long stage can run the engine part of
+                              # the time at its best point. With the indicator beyond 6 stages the far
+                              # stages' mean demand (below the on-threshold in stop-and-go) keeps the
+                              # engine off there, the plan drives them on the battery and charges early:
+                              # bin 8 eco exact, raw fuel over the converged DP, H_r 5 / 20: +1.33 /
+                              # +3.65 % with 6, +0.57 / +0.54 % with all (benchmarks/mpc_solve.py)
+  estimated: 6                # A forecast that ends the trip 80-120 s late: all-hull defers the engine
+                              # work into stages that never come and recharges late (bin 8 eco, H_r 20:
+                              # +11.4 % with all, +2.9 % with 6 = far_after_s / dt2_s)
 integrator: euler
 jit: false               # compile the NLP to C with the system compiler (faster solves, slower build)
 long_grid:               # long-horizon stages after the H_r short ones (see MPCConfig.LongGrid)
@@ -73,15 +79,18 @@ backoff:                 # ours: constraint tightening inside the MPC (plant mar
   soc: 0.002
   t_cl_c: 0.5
   t_cat_c: 2.0           # T_cat moves ~3 K/s with the engine on: larger back-off than T_cl
-  soc_end_rel: 0.0005    # aim inside the common terminal window (constraints.soc_end_rel_tol, +-0.3 %)
-                         # by this share of SOC_init (so at +-0.25 %): on the paper runs the plant ends
-                         # within 0.02 % of SOC_init of the plan's terminal SOC. Every 0.1 % of SOC_init
-                         # the MPC ends above the DP (which ends at the window's lower edge) costs it
-                         # about 0.25 g of raw fuel (0.3 %) on a corridor trip
+  soc_end_rel: 0.001     # aim inside the common terminal window (constraints.soc_end_rel_tol, +-0.3 %)
+                         # by this share of SOC_init (so at +-0.2 %): on the paper runs the plant ends
+                         # up to 0.07 % of SOC_init below the plan's terminal SOC (an eco plan's short
+                         # range). Every 0.1 % of SOC_init the MPC ends above the DP (which ends at
+                         # the window's lower edge) costs it about 0.2 g of raw fuel on a corridor trip
 fallback:
   policy: shifted_plan   # shifted_plan | rule (see MPCConfig.Fallback)
   retries:               # after a failed warm-started solve, in order until one succeeds (their
-                         # time adds to the step's): MEASUREMENT PENDING
+                         # time adds to the step's). Measured at the failed warm solves of the paper's
+                         # H_r 20 runs (bin 8 eco, k = 16 and 176 s): from the last iterate at tol 1e-3
+                         # 32 and 6 iterations (20 iterations: 1 of 2 solved); from the shifted previous
+                         # solution 40 iterations solved neither; cold 93 and 32 (60: 1 of 2)
     - {start: last, max_iter: 40, tol: 1.0e-3}
     - {start: cold, max_iter: 100}
   max_plan_age: 10
@@ -109,7 +118,8 @@ solver_options:
     mu_init: 1.0e-3
   fatrop:
     print_level: 0
-    max_iter: 100
+    max_iter: 60           # warm solves: p95 25-42, largest success 73 iterations on the paper runs;
+                           # a longer one retries from its last iterate (fallback.retries)
     tol: 1.0e-4            # 1e-4 vs 1e-6: 11 vs 16 iterations, trip fuel within 0.1 % (UDDS 200 s)
     mu_init: 1.0e-2        # 1e-3 cut iterations a little more but ended the exact-preview bin8-eco
                            # H_r 20 run 2.1-2.2 % above the optimum vs 1.1 % (issue 14 note)

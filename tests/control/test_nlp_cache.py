@@ -180,10 +180,10 @@ def test_compile_ahead_covers_every_shorter_trip_and_compiles_once(tmp_path, cap
     from iptm.control.nlp_compile import compile_ahead
     ov = [*TINY, f"mpc.compile.cache_dir={tmp_path}", "mpc.compile.ahead_trip_s=60"]
     groups, cond = _groups(ov)
-    first = compile_ahead(groups, [(2, cond)])
+    first = compile_ahead(groups, [(2, cond, "exact")])
     assert first["status"] == "compiled" and first["structures"]
     assert all(s["compiled_now"] for s in first["structures"])
-    second = compile_ahead(groups, [(2, cond)])
+    second = compile_ahead(groups, [(2, cond, "exact")])
     assert [s["key"] for s in second["structures"]] == [s["key"] for s in first["structures"]]
     assert not any(s["compiled_now"] for s in second["structures"])
     ctl, _ = _controller(ov, n_s=30)                  # a real 30 s trip
@@ -196,7 +196,7 @@ def test_compile_ahead_without_a_compiler_says_so_once_and_runs_interpreted(tmp_
     ov = [*TINY, f"mpc.compile.cache_dir={tmp_path}", "mpc.compile.compiler=no-such-cc-iptm"]
     groups, cond = _groups(ov)
     with caplog.at_level(logging.WARNING):
-        rep = compile_ahead(groups, [(2, cond)])
+        rep = compile_ahead(groups, [(2, cond, "exact")])
     assert rep["status"] == "no compiler" and rep["structures"] == []
     lines = [r for r in caplog.records if "no C compiler" in r.getMessage()]
     assert len(lines) == 1 and "no-such-cc-iptm" in lines[0].getMessage()

@@ -8,8 +8,8 @@ RUN_IDS = [r.run_id for r in RUNS]
 
 
 RUN_CODE = script_code("../scripts/run_case.py")
-# the NLP structures of the sweep's MPC runs: one per (H_r, conditions), whatever the trip
-MPC_VARIANTS = sorted({(r.h_r, r.tag or "") for r in RUNS if r.controller == "mpc"})
+# the NLP structures of the sweep's MPC runs: one ladder per (H_r, conditions, preview), whatever the trip
+MPC_VARIANTS = sorted({(r.h_r, r.tag or "", r.preview) for r in RUNS if r.controller == "mpc"})
 NLP_REPORT = f"{RES}/mpc/nlp_compile.json"
 
 
@@ -22,7 +22,7 @@ rule mpc_compile:
         report=NLP_REPORT,
     params:
         cfg=slices("vehicle", "constraints", "plant", "baseline", "mpc"),
-        variants=[(h, conditions_for(CFG, t or None)) for h, t in MPC_VARIANTS],
+        variants=[(h, conditions_for(CFG, t or None), pv) for h, t, pv in MPC_VARIANTS],
     log:
         f"{RES}/logs/mpc_compile.log",
     benchmark:

@@ -12,7 +12,7 @@ from iptm.io import atomic_write_text  # noqa: E402
 
 sm = snakemake  # noqa: F821
 log = setup_logging(sm)
-report = compile_ahead(sm.params.cfg, [(int(h), c) for h, c in sm.params.variants])
+report = compile_ahead(sm.params.cfg, [(int(h), c, pv) for h, c, pv in sm.params.variants])
 atomic_write_text(json.dumps(report, indent=1, sort_keys=True), sm.output.report)
 log.info("mpc_compile: %s, %d NLP structures (%d compiled now)", report["status"], len(report["structures"]),
          sum(s["compiled_now"] for s in report["structures"]))

@@ -27,10 +27,13 @@ from :func:`iptm.sim.plant.resolve_arrays`).
   c = ``heat_value_scale`` x (the fuel an idling engine burns to raise it by one degree, from the
   plant's own step at the floor), ramping linearly from 0 at the top of the band to c at the
   floor. Engine operation that charges the pack at an efficient load then also pays in heat,
-  instead of a forced zero-load idle.
-- **Limits** (the MPC's, ``constraints`` plus ``mpc.backoff``): candidates whose next state
-  leaves the SOC box or falls below the coolant floor (once reached) or the catalyst floor (once
-  lit) are excluded while another candidate keeps them; if none does, the one that violates least.
+  instead of a forced zero-load idle. Over the terminal approach the heat value fades to zero.
+- **Limits** (the MPC's: ``constraints`` tightened by ``mpc.backoff``, soft with the exact
+  penalties of ``mpc.penalties``): a candidate's next state outside the SOC box or below the
+  coolant floor (once reached) or the catalyst floor (once lit) adds its penalty to J. Not the
+  coolant ceiling: at 24 C on the HWFET the plant's radiator (2 kW/K above the thermostat) lets a
+  cruising engine pass the paper's 90 C, and a ceiling held by a one-step controller starves the
+  engine (SOC -21 % over the cycle); on the winter corridor trips the coolant stays below 60 C.
 """
 from __future__ import annotations
 
@@ -44,11 +47,15 @@ from iptm.vehicle import models as m
 from iptm.vehicle.params import VehicleParams
 
 
-class ECMSMargins(Strict):
-    """How far inside the constraints the candidates must keep the next state (the MPC's back-off)."""
+class ECMSLimits(Strict):
+    """The MPC's soft state limits: its back-off inside the constraints, and its exact (L1)
+    penalties, g of fuel per unit of violation of the next state."""
     soc: float = Field(ge=0, le=0.05)
     t_cl_c: float = Field(ge=0, le=5)
     t_cat_c: float = Field(ge=0, le=20)
+    soc_g: float = Field(gt=0)
+    t_cl_g_per_c: float = Field(gt=0)
+    t_cat_g_per_c: float = Field(gt=0)
 
 
 class ECMSParams(Strict):
@@ -63,7 +70,7 @@ class ECMSParams(Strict):
     t_cl_need_c: float = Field(ge=0)     # coolant heat is worth fuel within this band above its floor
     t_cat_need_c: float = Field(ge=0)    # catalyst heat likewise above its light-off floor
     heat_value_scale: float = Field(ge=0, le=10)  # x the idle engine's fuel per degree (1: physical)
-    margins: ECMSMargins
+    limits: ECMSLimits
 
 
 def default_equivalence_factor(p: VehicleParams) -> float:
@@ -133,29 +140,38 @@ class ECMSController:
         on = np.concatenate([[False], np.ones(n + 1, bool)])
         return pe, on
 
+    def approach(self, pos_m: float) -> float:
+        """How far into the terminal approach the vehicle is: 0 before the last ``end_approach_m``
+        of the trip, rising linearly to 1 at the destination."""
+        r = self.prm
+        if self.trip_m is None or r.end_approach_m <= 0:
+            return 0.0
+        return float(np.clip(1.0 - (self.trip_m - pos_m) / r.end_approach_m, 0.0, 1.0))
+
     def equivalence_factor(self, soc: float, dt: float, pos_m: float = 0.0) -> float:
         r = self.prm
         err = self.soc_ref - soc
-        kp, share = r.kp, 0.0
-        if self.trip_m is not None and r.end_approach_m > 0:
-            share = float(np.clip(1.0 - (self.trip_m - pos_m) / r.end_approach_m, 0.0, 1.0))
-            kp = r.kp + share * (r.kp_end - r.kp)
+        share = self.approach(pos_m)
+        kp = r.kp + share * (r.kp_end - r.kp)
         s = self.s0 + kp * err + r.ki_per_s * (self._integral + (err * dt if share == 0.0 else 0.0))
         if r.s_min < s < r.s_max and share == 0.0:   # integrate only while unsaturated (anti-windup)
             self._integral += err * dt
         return float(np.clip(s, r.s_min, r.s_max))
 
-    def heat_weights(self, t_cl_c: float, t_cat_c: float) -> tuple[float, float]:
-        """Fuel value (g) of one degree of coolant and of catalyst at the current temperatures."""
+    def heat_weights(self, t_cl_c: float, t_cat_c: float, pos_m: float = 0.0) -> tuple[float, float]:
+        """Fuel value (g) of one degree of coolant and of catalyst at the current temperatures.
+        It fades to zero over the terminal approach: heat left at the destination buys nothing
+        (the co-state of a free terminal state is zero at the final time)."""
         r, c = self.prm, self.c
+        fade = 1.0 - self.approach(pos_m)
 
         def ramp(t, floor, band):
             return 0.0 if band <= 0 else float(np.clip((floor + band - t) / band, 0.0, 1.0))
-        return (self.heat_value[0] * ramp(t_cl_c, c.t_cl_min_c, r.t_cl_need_c),
-                self.heat_value[1] * ramp(t_cat_c, c.t_cat_min_c, r.t_cat_need_c))
+        return (fade * self.heat_value[0] * ramp(t_cl_c, c.t_cl_min_c, r.t_cl_need_c),
+                fade * self.heat_value[1] * ramp(t_cat_c, c.t_cat_min_c, r.t_cat_need_c))
 
     def command(self, k: int, st: PlantState) -> Command:
-        p, c, mg = self.p, self.c, self.prm.margins
+        p, c, lm = self.p, self.c, self.prm.limits
         dt = self.plant.dt_s
         s = self.equivalence_factor(st.soc, dt, st.pos_m)
         self.s_trace.append(s)
@@ -168,22 +184,18 @@ class ECMSController:
         (sn, cn, tn), _ = advance(p, self._predict, st.soc, st.t_cl_c, st.t_cat_c, r["p_eng_w"], p_bat,
                                   r["engine_on"], fuel, omega, tau, st.v_mps, st.t_amb_c, self.heating)
         p_chem = m.open_circuit_voltage_v(p, st.soc) * m.battery_current_a(p, st.soc, p_bat)
-        w_cl, w_cat = self.heat_weights(st.t_cl_c, st.t_cat_c)
+        w_cl, w_cat = self.heat_weights(st.t_cl_c, st.t_cat_c, st.pos_m)
         j = (fuel * dt + s * p_chem * dt / p.engine.lhv_j_per_kg * 1e3
              - w_cl * (cn - st.t_cl_c) - w_cat * (tn - st.t_cat_c))
         j = np.where(np.isfinite(j), j, np.inf)
-        # the MPC's limits on the next state (floors once reached), with its back-off
-        viol = (np.maximum(c.soc_min + mg.soc - sn, 0.0) + np.maximum(sn - c.soc_max + mg.soc, 0.0)
-                + 0.01 * np.maximum(cn - c.t_cl_max_c + mg.t_cl_c, 0.0))
+        # the MPC's limits on the next state (floors once reached), with its back-off and penalties
+        pen = lm.soc_g * (np.maximum(c.soc_min + lm.soc - sn, 0.0) + np.maximum(sn - c.soc_max + lm.soc, 0.0))
         if self._cl_latched:
-            viol = viol + 0.01 * np.maximum(c.t_cl_min_c + mg.t_cl_c - cn, 0.0)
+            pen = pen + lm.t_cl_g_per_c * np.maximum(c.t_cl_min_c + lm.t_cl_c - cn, 0.0)
         if self._cat_latched:
-            viol = viol + 0.001 * np.maximum(c.t_cat_min_c + mg.t_cat_c - tn, 0.0)
+            pen = pen + lm.t_cat_g_per_c * np.maximum(c.t_cat_min_c + lm.t_cat_c - tn, 0.0)
         u_free = int(np.argmin(j))
-        ok = viol <= 1e-12
-        if not ok.any():   # nothing keeps every limit: the candidates that violate least
-            ok = viol <= viol.min() + 1e-12
-        u = int(np.argmin(np.where(ok, j, np.inf)))
+        u = int(np.argmin(j + pen))
         mode = "ecms" if u == u_free else "ecms_limit"   # a limit changed the choice
         return Command(p_eng_w=float(pe[u]), engine_on=bool(on[u]),
                        info={"ecms_s": s, "ecms_heat_cl_g_per_c": w_cl, "ecms_heat_cat_g_per_c": w_cat,

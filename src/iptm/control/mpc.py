@@ -413,7 +413,8 @@ class MPCController:
         cfg = self.cfg
         if cfg.long_stage_model == "indicator" or k < cfg.h_r:
             return False
-        return cfg.hull_long_stages is None or k < cfg.h_r + cfg.hull_long_stages
+        n_hull = cfg.hull_stages(self.preview.mode)
+        return n_hull is None or k < cfg.h_r + n_hull
 
     def _segments(self, n: int) -> list[tuple[int, int, bool]]:
         """Runs of consecutive stages of one model: (first, end, long model)."""

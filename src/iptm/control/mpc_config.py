@@ -127,8 +127,9 @@ class MPCConfig(Strict):
     engine_switching: Literal["indicator", "decision"]  # see iptm.control.mpc
     long_stage_model: Literal["indicator", "hull"] = "indicator"  # engine in the long stages (see
     # iptm.control.mpc._stage_function): as in the short ones, or the convex hull of off and the OOL
-    hull_long_stages: int | None = Field(default=None, ge=0)  # hull: only the first this many long
-    # stages (None: all of them); the later ones use the short stages' indicator
+    hull_long_stages: int | None | dict[Literal["exact", "estimated"], int | None] = None  # hull: only
+    # the first this many long stages (None: all of them), or per preview kind; the later ones use
+    # the short stages' indicator
     integrator: Literal["euler", "rk4"]   # one step per stage, inputs held
     jit: bool                               # compile the NLP functions to C (needs a C compiler)
     long_grid: LongGrid
@@ -149,6 +150,11 @@ class MPCConfig(Strict):
     infeasible_slack_tol: float = Field(gt=0)  # plan violation (SOC units or C) above which a solve is "infeasible"
     solver_options: dict[str, Any]          # passed to nlpsol (ipopt.* / fatrop.* keys)
 
+    def hull_stages(self, preview: str) -> int | None:
+        """How many long stages use the hull model with this preview kind (None: all)."""
+        h = self.hull_long_stages
+        return h.get(preview) if isinstance(h, dict) else h
+
     @property
     def preview_dt2_s(self) -> float:
         """Long-range step of the preview the MPC needs: dt2_s (uniform grid anchored now) or 1 s
@@ -161,6 +167,11 @@ class MPCConfig(Strict):
         lg = self.long_grid
         if lg.far_after_s is not None and (lg.far_s % self.dt2_s or lg.far_s < self.dt2_s):
             raise ValueError(f"long_grid.far_s={lg.far_s} must be a whole multiple of dt2_s={self.dt2_s}")
+        h = self.hull_long_stages
+        bad = [v for v in (h.values() if isinstance(h, dict) else [h]) if v is not None and v < 0]
+        if bad or (isinstance(h, dict) and set(h) != {"exact", "estimated"}):
+            raise ValueError(f"hull_long_stages={h!r}: allowed: an integer >= 0, null (all long stages), or "
+                             "{exact: ..., estimated: ...} of those")
         if self.long_stage_model == "hull" and self.engine_switching != "indicator":
             raise ValueError(f"long_stage_model='hull' needs engine_switching='indicator' (got "
                              f"{self.engine_switching!r}); allowed with 'decision': long_stage_model='indicator'")

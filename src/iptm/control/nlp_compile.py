@@ -38,22 +38,29 @@ def synthetic_trace(duration_s: int, v_mps: float = 10.0) -> pd.DataFrame:
     return pd.DataFrame({"t_s": t, "pos_m": v_mps * t, "v_mps": np.full(len(t), v_mps)})
 
 
-def controller_for(groups: Mapping[str, Any], conditions: Mapping[str, Any], h_r: int, trace: pd.DataFrame):
-    """The MPC controller a run with these config groups, conditions and horizon builds (its NLPs)."""
+def controller_for(groups: Mapping[str, Any], conditions: Mapping[str, Any], h_r: int, trace: pd.DataFrame,
+                   preview: str = "exact"):
+    """The MPC controller a run with these config groups, conditions, horizon and preview kind
+    builds (its NLPs); an estimated preview gets the trace itself as its forecast."""
     from iptm.control.mpc import MPCController
     from iptm.forecast.preview import PreviewBuilder
     vp = validate_group("vehicle", groups["vehicle"])
     cond = validate_group("conditions", conditions)
     mcfg = validate_group("mpc", {**dict(groups["mpc"]), "h_r": int(h_r)})
-    pb = PreviewBuilder(vp, trace, mcfg.h_r, mcfg.preview_dt2_s, float(m.aux_power_w(vp, cond.heating)), "exact")
+    fc = None
+    if preview == "estimated":
+        fc = pd.DataFrame({"t_rel_s": trace.t_s - trace.t_s.iloc[0], "v_mean_mps": trace.v_mps})
+    pb = PreviewBuilder(vp, trace, mcfg.h_r, mcfg.preview_dt2_s, float(m.aux_power_w(vp, cond.heating)),
+                        preview, forecast=fc)  # type: ignore[arg-type]
     return MPCController(vp, cond, validate_group("constraints", groups["constraints"]),
                          validate_group("plant", groups["plant"]), mcfg, pb,
                          validate_group("baseline", groups["baseline"]))
 
 
-def compile_ahead(groups: Mapping[str, Any], variants: Sequence[tuple[int, Mapping[str, Any]]]) -> dict[str, Any]:
-    """Compile every NLP structure of the runs ``variants`` = [(H_r, conditions group), ...]
-    that the cache lacks. Returns a report: compiler, cache folder, and per structure its key,
+def compile_ahead(groups: Mapping[str, Any], variants: Sequence[tuple[int, Mapping[str, Any], str]]) -> dict[str, Any]:
+    """Compile every NLP structure of the runs ``variants`` = [(H_r, conditions group, preview
+    kind), ...] that the cache lacks (the preview kind can set the stage models,
+    ``mpc.hull_long_stages``). Returns a report: compiler, cache folder, and per structure its key,
     stages, whether it was compiled now or found in the cache."""
     mcfg = validate_group("mpc", groups["mpc"])
     cc = mcfg.compile
@@ -73,16 +80,20 @@ def compile_ahead(groups: Mapping[str, Any], variants: Sequence[tuple[int, Mappi
     report["compiler_path"] = found
     trace = synthetic_trace(cc.ahead_trip_s)
     t0 = time.perf_counter()
-    for h_r, cond in variants:
-        ctl = controller_for(groups, cond, h_r, trace)
+    seen: set[str] = set()
+    for h_r, cond, preview in variants:
+        ctl = controller_for(groups, cond, h_r, trace, preview)
         before = {n.key: n.compiled for n in ctl.nlps.values()}
         sec = ctl.compile_missing()
         for n in ctl.nlps.values():
-            report["structures"].append({"key": n.key, "h_r": int(h_r), "stages": n.n,
+            if n.key in seen:       # the same structure for another preview kind
+                continue
+            seen.add(n.key)
+            report["structures"].append({"key": n.key, "h_r": int(h_r), "preview": preview, "stages": n.n,
                                          "t_amb_c": cond["t_amb_c"], "heating": cond["heating"],
                                          "compiled_now": not before[n.key]})
-        log.info("H_r %d, T_amb %.1f C: %d NLPs (%d found in the cache, %d compiled in %.1f s)", h_r,
-                 cond["t_amb_c"], len(before), sum(before.values()), sum(not v for v in before.values()), sec)
+        log.info("H_r %d, %s preview, T_amb %.1f C: %d NLPs (%d found in the cache, %d compiled in %.1f s)", h_r,
+                 preview, cond["t_amb_c"], len(before), sum(before.values()), sum(not v for v in before.values()), sec)
     report["cache_dir"] = str(ctl.cache_dir) if variants else None
     report["seconds"] = time.perf_counter() - t0
     report["status"] = "compiled"

@@ -7,12 +7,13 @@ A-ECMS on UDDS and HWFET, at -7 C with heating (conf/conditions
 paper_winter) and at 24 C without, from the paper's initial state; prints every combination's
 SOC-corrected fuel and SOC error per run, and chooses the least total SOC-corrected fuel among the
 points that are charge sustaining on every run by the baseline tuner's criteria
-(conf/tune_baseline.yaml, ``iptm.control.tune_baseline``), with the common terminal window
-(``constraints.soc_end_rel_tol``) in place of its band: |SOC / SOC_0 - 1| within the window at the
-start of each cycle's final deceleration to rest (a final stop returns the car's kinetic energy to
-the pack, whatever the controller held before; a trip that ends at speed ends there), and SAE
-J1711's charge balance at the end of the cycles it lists. The chosen values go to
-conf/ecms/default.yaml by hand, with this command as their source.
+(conf/tune_baseline.yaml, ``iptm.control.tune_baseline``): |SOC / SOC_0 - 1| within its band at
+the start of each cycle's final deceleration to rest (a final stop returns the car's kinetic
+energy to the pack, whatever the controller held before), and SAE J1711's charge balance at the
+end of the cycles it lists. The common terminal window (``constraints.soc_end_rel_tol``) is the
+terminal approach's job (``end_approach_m``, ``kp_end``: the last metres of a trip), not the
+feedback's. The chosen values go to conf/ecms/default.yaml by hand, with this command as their
+source.
 """
 from __future__ import annotations
 
@@ -71,7 +72,7 @@ def main(argv: list[str] | None = None) -> None:
     setups = {name: PlantSetup.from_config({**cfg, "conditions": {**dict(cfg["conditions"]), "t_amb_c": amb.t_amb_c,
                                                                    "heating": amb.heating}})
               for name, amb in tune.ambients.items()}
-    window = float(cfg["constraints"]["soc_end_rel_tol"])
+    window = tune.constraints.soc_rel_before_final_stop
     cols = [f"{c}@{n}" for n in setups for c in traces]
     print(f"A-ECMS on {', '.join(cols)}; charge sustaining: |SOC/SOC_0 - 1| <= {100 * window:g} % before "
           f"the final stop, J1711 on {tune.constraints.nec_cycles}; fixed: {a.overrides or 'conf/ecms'}")

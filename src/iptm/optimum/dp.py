@@ -5,7 +5,7 @@ Problem (the MPC's, Eq. 7-12, with the whole trip known exactly and the plant it
     min  sum_k fuel_k  +  L1 penalties (the MPC's weights) on the constraint violations of x_{k+1}
     s.t. x_{k+1} = plant step(x_k, u_k)       x = (SOC, T_cl, T_cat), 1 s steps
          0.4 <= SOC <= 0.8,  40 <= T_cl <= 90 C,  T_cat >= 250 C once it has reached 250 C,
-         0.99 SOC_init <= SOC_N <= 1.01 SOC_init (terminal, same penalty form)
+         |SOC_N / SOC_init - 1| <= constraints.soc_end_rel_tol (terminal, same penalty form)
 
 The control at every step is the engine request: off, or on at a power on a grid from 0 (idle)
 to what the pack can still absorb (``p_trac + p_aux + p_chg_max``, capped by the engine's
@@ -14,19 +14,32 @@ limits and :func:`iptm.sim.plant.advance` integrates the step, both evaluated ov
 state grid at once (numpy broadcasting): the DP's model is the plant, not a copy of it.
 
 Backward recursion on a rectilinear grid of the three states (non-uniform in the temperatures:
-fine near the constraints, coarser above), value function interpolated multilinearly in the next
-state: the SOC axis by gathering grid rows, the T_cl and T_cat axes by batched products with the
-interpolation-weight matrices (exact multilinear interpolation, cheap because each next-state
-component depends only on its own state and the control: the plant's equations are decoupled
-that way; if a model change couples them, a general 8-corner interpolation is used instead).
-Next states beyond the grid are clamped for the interpolation (the penalties use the exact next
-state). The catalyst floor's latch ("once it has reached 250 C") is a second value layer when the
-trip starts below light-off.
+fine near the constraints, coarser above), the value function interpolated in the next state.
+The plant's SOC equation does not involve the temperatures and its thermal equations neither SOC
+nor the battery power (checked against the joint plant step at the first step,
+:meth:`DPProblem.check_coupling`), so one step splits: the next SOC over (SOC, control), and the
+fuel and next (T_cl, T_cat) of each distinct resolved engine input over the full temperature
+product (a model in which coolant and catalyst interact is exact). The backward step is then, per
+control, a sparse operator along SOC (the stencil of each state's next SOC) followed by a sparse
+operator along the flattened temperatures (the stencil of each next (T_cl, T_cat) of that engine
+input): linear in every grid size. If a model change couples SOC and the temperatures, the joint
+step over the whole product with pointwise interpolation is used instead (slower, logged).
+
+Interpolation (``dp.interpolation``): linear per axis, or monotone cubic Hermite (pchip) on one
+temperature axis. The temperatures move tenths of a degree per step, a fraction of a cell: linear
+interpolation then smears the value function (numerical diffusion, first order in the spacing:
+V_0 sat 7 % above its own policy on the bin 8 eco trip at a 2-4 C coolant spacing). Pchip is
+third order where the value is smooth and never overshoots its nodes, so the minimum over the
+controls cannot exploit a spurious dip (a plain cubic did, measured). Next states beyond the
+grid are clamped for the interpolation (the penalties use the exact next state). The catalyst
+floor's latch ("once it has reached 250 C") is a second value layer when the trip starts below
+light-off.
 
 The optimum fuel is what the DP policy achieves on the plant: :class:`DPPolicy` re-optimises the
-control at the plant's actual state every step against the stored value functions, and is run
-by the ordinary plant loop (:func:`iptm.sim.plant.simulate`). The value V_0(x_0) (model estimate
-on the grid) is reported beside it; both converge together as the grid is refined.
+control at the plant's actual state every step against the stored value functions (the state is
+tracked exactly, never snapped to the grid), and is run by the ordinary plant loop
+(:func:`iptm.sim.plant.simulate`). Its value (the objective of the trajectory it drives) is
+reported beside V_0(x_0), the grid's estimate: their gap is the value function's own error.
 """
 from __future__ import annotations
 
