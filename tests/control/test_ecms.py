@@ -30,8 +30,8 @@ def udds_winter():
 
 @pytest.mark.parametrize("overrides", [[], MILD])
 def test_ecms_is_charge_sustaining_before_the_final_stop(overrides, udds_winter):
-    """The tuning's criterion (iptm.control.tune_ecms): SOC within the common terminal window at
-    the start of UDDS's final deceleration to rest, at -7 C with heating and at 24 C."""
+    """The tuning's criterion (iptm.control.tune_ecms, the baseline tuner's band): SOC within 1 %
+    of SOC_0 at the start of UDDS's final deceleration to rest, at -7 C with heating and at 24 C."""
     if overrides:
         ctl, s, v = _controller(overrides)
         res = simulate(s.vehicle, v, s.conditions, s.constraints, ctl, s.plant)
@@ -40,7 +40,8 @@ def test_ecms_is_charge_sustaining_before_the_final_stop(overrides, udds_winter)
         v = load_cycle("udds").v_mps.to_numpy()
     soc = res.trajectory.soc.to_numpy()
     fd = soc[final_deceleration_start(v)] / soc[0] - 1
-    assert abs(fd) <= s.constraints.soc_end_rel_tol + 1e-12
+    from iptm.control.tune_baseline import load_tune_config
+    assert abs(fd) <= load_tune_config().constraints.soc_rel_before_final_stop + 1e-12
     assert not [x for x in res.summary["violations"] if x["constraint"] in ("soc_min", "soc_max")]
 
 

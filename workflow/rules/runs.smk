@@ -23,6 +23,7 @@ rule mpc_compile:
     params:
         cfg=slices("vehicle", "constraints", "plant", "baseline", "mpc"),
         variants=[(h, conditions_for(CFG, t or None), pv) for h, t, pv in MPC_VARIANTS],
+    priority: 50  # first among the ready jobs: it needs no trip, so it runs beside the traffic simulation
     log:
         f"{RES}/logs/mpc_compile.log",
     benchmark:

@@ -180,7 +180,7 @@ class _NLP:
     ubg: np.ndarray
     key: str | None = None          # structure hash (compile.mode = cached)
     compiled: bool = False          # solvers run the cached compiled library
-    opts: dict | None = None        # nlpsol options of each solver (for a reload)
+    opts: dict = field(default_factory=dict)   # nlpsol options of each solver (for a reload)
     expr: dict | None = None        # the (mapped, MX) NLP: what compile_missing generates code from
 
 

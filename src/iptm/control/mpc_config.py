@@ -153,7 +153,7 @@ class MPCConfig(Strict):
     def hull_stages(self, preview: str) -> int | None:
         """How many long stages use the hull model with this preview kind (None: all)."""
         h = self.hull_long_stages
-        return h.get(preview) if isinstance(h, dict) else h
+        return h.get(preview) if isinstance(h, dict) else h  # type: ignore[call-overload]
 
     @property
     def preview_dt2_s(self) -> float:
