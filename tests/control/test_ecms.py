@@ -119,6 +119,17 @@ def test_soc_feedback_and_terminal_approach():
     assert ctl.trip_m == pytest.approx(d)
 
 
+def test_default_end_gain_saturates_at_the_window():
+    """kp_end null: at the destination an SOC error of the common window (0.3 % of SOC_0 = 0.0018
+    here) takes s from s0 to s_max = 6 exactly; half that error stops half-way."""
+    ctl, s, _ = _controller(["ecms.kp_end=null", "ecms.ki_per_s=0"])
+    soc0, tol = s.conditions.soc0, s.constraints.soc_end_rel_tol
+    assert ctl.kp_end == pytest.approx((6.0 - ctl.s0) / (tol * soc0), rel=1e-12)
+    assert ctl.equivalence_factor(soc0 * (1 - tol), 1.0, ctl.trip_m) == pytest.approx(6.0, rel=1e-9)
+    assert ctl.equivalence_factor(soc0 * (1 - tol / 2), 1.0, ctl.trip_m) == pytest.approx((6.0 + ctl.s0) / 2, rel=1e-9)
+    assert ctl.equivalence_factor(soc0 * (1 + tol), 1.0, ctl.trip_m) == pytest.approx(max(1.0, 2 * ctl.s0 - 6.0))
+
+
 def test_default_equivalence_factor_by_hand(vehicle):
     # best OOL BSFC 216 g/kWh -> eta = 3.6e6 / (0.216 * 43e6) = 0.3876; / 0.9 path
     assert default_equivalence_factor(vehicle) == pytest.approx(1 / (3.6e6 / (216e-3 * 43.0e6) * 0.9), rel=1e-12)

@@ -21,7 +21,8 @@ from :func:`iptm.sim.plant.resolve_arrays`).
   ``s0`` defaults (``null``) to 1 / (eta_eng,best * eta_path), the fuel of replacing pack energy
   at the engine's best efficiency through the electric path. Over the last ``end_approach_m`` of
   the trip the proportional gain rises linearly to ``kp_end`` and the integral freezes, so that
-  the trip ends in the common terminal window (``constraints.soc_end_rel_tol``).
+  the trip ends in the common terminal window (``constraints.soc_end_rel_tol``): by default the
+  gain that saturates s at ``s_max`` when the SOC error is the window itself.
 - **Heat** (thermal awareness): while the coolant is less than ``t_cl_need_c`` above its floor
   (or the catalyst less than ``t_cat_need_c`` above its light-off floor) a degree of it is worth
   c = ``heat_value_scale`` x (the fuel an idling engine burns to raise it by one degree, from the
@@ -66,7 +67,8 @@ class ECMSParams(Strict):
     s_max: float = Field(gt=0)
     p_eng_step_w: float = Field(gt=0)   # candidate engine powers, spacing from idle
     end_approach_m: float = Field(ge=0)  # terminal approach: the last this many metres of the trip
-    kp_end: float = Field(ge=0)          # proportional gain at the trip's end (linear ramp from kp)
+    kp_end: float | None = Field(default=None, ge=0)   # proportional gain at the trip's end (linear ramp
+    # from kp); None: the gain that takes s to its bound s_max at an SOC error of the common window
     t_cl_need_c: float = Field(ge=0)     # coolant heat is worth fuel within this band above its floor
     t_cat_need_c: float = Field(ge=0)    # catalyst heat likewise above its light-off floor
     heat_value_scale: float = Field(ge=0, le=10)  # x the idle engine's fuel per degree (1: physical)
@@ -115,6 +117,8 @@ class ECMSController:
         self.s0 = default_equivalence_factor(vehicle) if params.s0 is None else params.s0
         if not params.s_min <= self.s0 <= params.s_max:
             raise ValueError(f"ecms: s0={self.s0:.3f} outside [s_min, s_max] = [{params.s_min}, {params.s_max}]")
+        self.kp_end = params.kp_end if params.kp_end is not None else \
+            (params.s_max - self.s0) / (constraints.soc_end_rel_tol * self.soc_ref)
         c_cl, c_cat = idle_heat_cost_g_per_c(vehicle, plant, t_amb_c, heating, constraints.t_cl_min_c,
                                              constraints.t_cat_min_c, soc_target)
         self.heat_value = (params.heat_value_scale * c_cl if np.isfinite(c_cl) else 0.0,
@@ -152,7 +156,7 @@ class ECMSController:
         r = self.prm
         err = self.soc_ref - soc
         share = self.approach(pos_m)
-        kp = r.kp + share * (r.kp_end - r.kp)
+        kp = r.kp + share * (self.kp_end - r.kp)
         s = self.s0 + kp * err + r.ki_per_s * (self._integral + (err * dt if share == 0.0 else 0.0))
         if r.s_min < s < r.s_max and share == 0.0:   # integrate only while unsaturated (anti-windup)
             self._integral += err * dt

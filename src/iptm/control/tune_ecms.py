@@ -12,8 +12,9 @@ the start of each cycle's final deceleration to rest (a final stop returns the c
 energy to the pack, whatever the controller held before), and SAE J1711's charge balance at the
 end of the cycles it lists. The common terminal window (``constraints.soc_end_rel_tol``) is the
 terminal approach's job (``end_approach_m``, ``kp_end``: the last metres of a trip), not the
-feedback's. The chosen values go to conf/ecms/default.yaml by hand, with this command as their
-source.
+feedback's: ``--band window --grid kp_end=... end_approach_m=...`` holds the approach to that
+window at the same point of the cycles. The chosen values go to conf/ecms/default.yaml by hand,
+with this command as their source.
 """
 from __future__ import annotations
 
@@ -63,6 +64,9 @@ def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--grid", nargs="+", default=["kp=3,10,30", "ki_per_s=0,0.01,0.03,0.1"],
                     help="key=v1,v2,... per conf/ecms key; the full product is evaluated")
+    ap.add_argument("--band", choices=["baseline", "window"], default="baseline",
+                    help="SOC band before the final stop: the baseline tuner's (the feedback gains) or the "
+                         "common terminal window constraints.soc_end_rel_tol (the terminal approach)")
     ap.add_argument("overrides", nargs="*", help="Hydra overrides, e.g. ecms.kp_end=300")
     a = ap.parse_args(argv)
     grid = _grid(a.grid)
@@ -72,7 +76,8 @@ def main(argv: list[str] | None = None) -> None:
     setups = {name: PlantSetup.from_config({**cfg, "conditions": {**dict(cfg["conditions"]), "t_amb_c": amb.t_amb_c,
                                                                    "heating": amb.heating}})
               for name, amb in tune.ambients.items()}
-    window = tune.constraints.soc_rel_before_final_stop
+    window = (tune.constraints.soc_rel_before_final_stop if a.band == "baseline"
+              else float(cfg["constraints"]["soc_end_rel_tol"]))
     cols = [f"{c}@{n}" for n in setups for c in traces]
     print(f"A-ECMS on {', '.join(cols)}; charge sustaining: |SOC/SOC_0 - 1| <= {100 * window:g} % before "
           f"the final stop, J1711 on {tune.constraints.nec_cycles}; fixed: {a.overrides or 'conf/ecms'}")
