@@ -91,6 +91,7 @@ rule all:
         rules.claims_table.output,
         rules.tolerance_check.output,
         rules.optimum_gap.output.csv,
+        rules.optimum_convergence.output.csv,
         STATS_TARGETS,
         REPORT_CONTENTS,  # the HTML report's pages
         README_RESULTS,   # the README's result blocks (iptm.report.readme)

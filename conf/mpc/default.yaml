@@ -12,10 +12,16 @@ long_stage_model: hull        # engine in the long (dt2_s) stages: indicator (as
                               # hull of engine-off and the OOL; see src/iptm/control/mpc.py).
                               # Paper runs, exact preview: gap to the DP +0.25..+1.33 % -> -0.62..+0.35 %
                               # (with the grid below; issue 14 note)
-hull_long_stages: 6           # hull: the first this many long stages only (null: all). All: the
-                              # far plan counts on cheap engine work "later" and, with a forecast
-                              # that ends the trip late, drains the battery (bin8 estimated +6..+10 %
-                              # over the DP); 6 (= far_after_s / dt2_s): bin 8 estimated +1.1..+2.2 %
+hull_long_stages:             # hull: the first this many long stages only (null: all), per preview.
+  exact: null                 # A known demand profile: every long stage can run the engine part of
+                              # the time at its best point. With the indicator beyond 6 stages the far
+                              # stages' mean demand (below the on-threshold in stop-and-go) keeps the
+                              # engine off there, the plan drives them on the battery and charges early:
+                              # bin 8 eco exact, raw fuel over the converged DP, H_r 5 / 20: +1.33 /
+                              # +3.65 % with 6, +0.57 / +0.54 % with all (benchmarks/mpc_solve.py)
+  estimated: 6                # A forecast that ends the trip 80-120 s late: all-hull defers the engine
+                              # work into stages that never come and recharges late (bin 8 eco, H_r 20:
+                              # +11.4 % with all, +2.9 % with 6 = far_after_s / dt2_s)
 integrator: euler
 jit: false               # compile the NLP to C with the system compiler (faster solves, slower build)
 long_grid:               # long-horizon stages after the H_r short ones (see MPCConfig.LongGrid)
@@ -33,9 +39,11 @@ long_grid:               # long-horizon stages after the H_r short ones (see MPC
                          # 20 s: worst-run median 14.4 -> 9.2 ms, exact gaps unchanged; 30 s: 7.6 ms
                          # but one exact run +3.1 % (issue 14 note)
 compile:                 # compiled NLP cached on disk by structure hash (iptm.control.nlp_cache)
-  mode: cached           # off | cached (a cache miss runs the interpreted NLP and logs it); compile
-                         # with benchmarks/mpc_solve.py --compile. Compiled: -30 % CPU per step (issue 14)
+  mode: cached           # off | cached (a cache miss runs the interpreted NLP and logs it); the
+                         # pipeline's mpc_compile rule compiles every structure of the sweep ahead
   cache_dir: null        # null: $IPTM_NLP_CACHE or ~/.cache/iptm/nlp
+  ahead_trip_s: 600      # mpc_compile builds the long-stage ladder of trips up to this long (the
+                         # paper egos' trips: 359-452 s, results/tables/eco_comparison.csv)
   compiler: gcc
   flags: ["-O2"]         # ours: about 10 s per NLP structure; no -ffast-math (results stay IEEE)
   interpreted: mapped    # without a compiled library: mapped (the compiled code's own operations:
@@ -71,13 +79,23 @@ backoff:                 # ours: constraint tightening inside the MPC (plant mar
   soc: 0.002
   t_cl_c: 0.5
   t_cat_c: 2.0           # T_cat moves ~3 K/s with the engine on: larger back-off than T_cl
-  soc_end_rel: 0.003     # aim inside the +-1 % terminal window
+  soc_end_rel: 0.001     # aim inside the common terminal window (constraints.soc_end_rel_tol, +-0.3 %)
+                         # by this share of SOC_init (so at +-0.2 %): on the paper runs the plant ends
+                         # up to 0.07 % of SOC_init below the plan's terminal SOC (an eco plan's short
+                         # range). Every 0.1 % of SOC_init the MPC ends above the DP (which ends at
+                         # the window's lower edge) costs it about 0.2 g of raw fuel on a corridor trip
 fallback:
   policy: shifted_plan   # shifted_plan | rule (see MPCConfig.Fallback)
-  retry_cold: true       # a failed warm-started solve is retried once from the cold rule rollout
+  retries:               # after a failed warm-started solve, in order until one succeeds (their
+                         # time adds to the step's). Measured at the failed warm solves of the paper's
+                         # H_r 20 runs (bin 8 eco, k = 16 and 176 s): from the last iterate at tol 1e-3
+                         # 32 and 6 iterations (20 iterations: 1 of 2 solved); from the shifted previous
+                         # solution 40 iterations solved neither; cold 93 and 32 (60: 1 of 2)
+    - {start: last, max_iter: 40, tol: 1.0e-3}
+    - {start: cold, max_iter: 100}
   max_plan_age: 10
 warm_start: true         # x0, lam_x0, lam_g0 from the previous solution shifted by 1 s
-cold_iter_factor: 3.0    # cold solves (trip start, retries after a failed warm solve) get 3x max_iter
+cold_iter_factor: 3.0    # the departure solve (cold, before the trip) gets 3x max_iter
 warm_bound_push: 1.0e-8  # FATROP bound_push = bound_frac of warm-started solves (cold: FATROP's 1e-2).
                          # 1e-2 pushes a warm-started zero SOC slack to 0.01 SOC = 200 g of penalty;
                          # 1e-8: iterations 15/31/46 -> 13/28/54 (median/p95/max) on the worst run,
@@ -100,7 +118,8 @@ solver_options:
     mu_init: 1.0e-3
   fatrop:
     print_level: 0
-    max_iter: 100
+    max_iter: 60           # warm solves: p95 25-42, largest success 73 iterations on the paper runs;
+                           # a longer one retries from its last iterate (fallback.retries)
     tol: 1.0e-4            # 1e-4 vs 1e-6: 11 vs 16 iterations, trip fuel within 0.1 % (UDDS 200 s)
     mu_init: 1.0e-2        # 1e-3 cut iterations a little more but ended the exact-preview bin8-eco
                            # H_r 20 run 2.1-2.2 % above the optimum vs 1.1 % (issue 14 note)

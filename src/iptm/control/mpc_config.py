@@ -34,13 +34,25 @@ class Backoff(Strict):
     soc_end_rel: float = Field(ge=0, le=0.01)  # terminal window shrunk by this share of SOC_init
 
 
+class Retry(Strict):
+    """One retry after a failed warm-started solve: from the shifted previous solution (the failed
+    solve's own start), from the failed solve's last iterate and multipliers (``last``; the
+    shifted solution when the last iterate is not finite), or from the cold rule-based rollout,
+    with its own iteration budget and (optionally relaxed) tolerance. The retries run in order
+    until one succeeds; their time adds to the step's."""
+    start: Literal["shifted", "last", "cold"]
+    max_iter: int = Field(ge=1, le=1000)
+    tol: float | None = Field(default=None, gt=0, le=1.0)   # None: the solver's own tolerance
+
+
 class Fallback(Strict):
     """What the controller does when a solve fails (status not success, non-finite output, or
-    an exception inside the solver): ``shifted_plan`` applies the previous plan's input for this
-    second while one exists (at most ``max_plan_age`` s old), else the charge-sustaining rule-based
-    controller; ``rule`` always uses the rule-based controller."""
+    an exception inside the solver): first the ``retries``, cheapest first; if they fail too,
+    ``shifted_plan`` applies the previous plan's input for this second while one exists (at most
+    ``max_plan_age`` s old), else the charge-sustaining rule-based controller; ``rule`` always
+    uses the rule-based controller."""
     policy: Literal["shifted_plan", "rule"]
-    retry_cold: bool                    # retry a failed warm-started solve once from the cold guess
+    retries: list[Retry] = Field(max_length=6)
     max_plan_age: int = Field(ge=0, le=60)
 
 
@@ -95,12 +107,14 @@ class Compile(Strict):
     """Compiled NLP (C code of the NLP functions, built with the system C compiler into a shared
     library), cached on disk under the NLP's structure hash (see iptm.control.nlp_cache).
     ``cached``: a solver loads the library of its structure if the cache holds it, else runs the
-    interpreted NLP and logs the miss (compiling is an explicit step, never done while a run
-    builds its controller); ``off``: always interpreted."""
+    interpreted NLP and logs the miss (compiling is a step of its own, the pipeline's
+    ``mpc_compile`` rule, iptm.control.nlp_compile; never done while a run builds its
+    controller); ``off``: always interpreted."""
     mode: Literal["off", "cached"]
     cache_dir: str | None = None   # None: $IPTM_NLP_CACHE, else $XDG_CACHE_HOME/iptm/nlp (~/.cache)
     compiler: str = "gcc"
     flags: list[str]
+    ahead_trip_s: int = Field(default=600, ge=10, le=7200)   # mpc_compile covers trips up to this long
     interpreted: Literal["expanded", "mapped"] = "expanded"  # the NLP without compiled code: SX-expanded
     # (faster) or mapped stage functions (the same operations as the compiled code)
 
@@ -113,8 +127,9 @@ class MPCConfig(Strict):
     engine_switching: Literal["indicator", "decision"]  # see iptm.control.mpc
     long_stage_model: Literal["indicator", "hull"] = "indicator"  # engine in the long stages (see
     # iptm.control.mpc._stage_function): as in the short ones, or the convex hull of off and the OOL
-    hull_long_stages: int | None = Field(default=None, ge=0)  # hull: only the first this many long
-    # stages (None: all of them); the later ones use the short stages' indicator
+    hull_long_stages: int | None | dict[Literal["exact", "estimated"], int | None] = None  # hull: only
+    # the first this many long stages (None: all of them), or per preview kind; the later ones use
+    # the short stages' indicator
     integrator: Literal["euler", "rk4"]   # one step per stage, inputs held
     jit: bool                               # compile the NLP functions to C (needs a C compiler)
     long_grid: LongGrid
@@ -129,11 +144,16 @@ class MPCConfig(Strict):
     backoff: Backoff
     fallback: Fallback
     warm_start: bool
-    cold_iter_factor: float = Field(ge=1, le=20)  # iteration budget of cold solves / warm solves
+    cold_iter_factor: float = Field(ge=1, le=20)  # iteration budget of the departure solve / warm solves
     warm_bound_push: float | None = Field(default=None, gt=0, le=0.5)  # FATROP bound_push and bound_frac
     # of the warm-started solves only (None: the solver's own); cold solves keep the solver's
     infeasible_slack_tol: float = Field(gt=0)  # plan violation (SOC units or C) above which a solve is "infeasible"
     solver_options: dict[str, Any]          # passed to nlpsol (ipopt.* / fatrop.* keys)
+
+    def hull_stages(self, preview: str) -> int | None:
+        """How many long stages use the hull model with this preview kind (None: all)."""
+        h = self.hull_long_stages
+        return h.get(preview) if isinstance(h, dict) else h  # type: ignore[call-overload]
 
     @property
     def preview_dt2_s(self) -> float:
@@ -147,6 +167,11 @@ class MPCConfig(Strict):
         lg = self.long_grid
         if lg.far_after_s is not None and (lg.far_s % self.dt2_s or lg.far_s < self.dt2_s):
             raise ValueError(f"long_grid.far_s={lg.far_s} must be a whole multiple of dt2_s={self.dt2_s}")
+        h = self.hull_long_stages
+        bad = [v for v in (h.values() if isinstance(h, dict) else [h]) if v is not None and v < 0]
+        if bad or (isinstance(h, dict) and set(h) != {"exact", "estimated"}):
+            raise ValueError(f"hull_long_stages={h!r}: allowed: an integer >= 0, null (all long stages), or "
+                             "{exact: ..., estimated: ...} of those")
         if self.long_stage_model == "hull" and self.engine_switching != "indicator":
             raise ValueError(f"long_stage_model='hull' needs engine_switching='indicator' (got "
                              f"{self.engine_switching!r}); allowed with 'decision': long_stage_model='indicator'")

@@ -112,6 +112,8 @@ ENTRIES: tuple[Entry, ...] = (
           "Ours vs public data, with sources"),
     Entry("optimum_gap.csv", "table", OPTIMUM, "optimum_gap_table", "gap table",
           "Every run's raw and SOC-corrected fuel relative to the DP of its trip"),
+    Entry("optimum_convergence.csv", "table", OPTIMUM, "optimum_convergence", "DP convergence",
+          "The DP's default grid against its refinement on every trip: value, policy, CPU, memory"),
     Entry("optimum_mpc_loss.csv", "table", OPTIMUM, "optimum_mpc_loss", "MPC loss windows",
           "The 30 s windows where the exact-preview MPC loses most against the DP"),
     Entry("stats_savings.csv", "table", STATS, "stats_savings_table", "savings statistics",
