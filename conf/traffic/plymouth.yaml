@@ -36,6 +36,14 @@
 #         those put 2421 veh/h two-way on that link (1266 W / 1155 E, a 52/48 split), which is
 #         7.4 % of the counts' mean 32,787 (typical urban peak-hour K factor 8-10 %, HCM 2010 /
 #         NCHRP Report 599 default K = 0.09 for urban roads would give 2951 veh/h, +22 %).
+#  [PTE-LINKS] PTE traffic_envs/config.py `turning_ratio`: the signal links of each junction of
+#         its SUMO network with their turning share, one link per lane-to-lane connection. At Green
+#         ("62606176") the north leg has one left, one through and one right link and the south leg
+#         one left, one through and two right links: on our two lanes plus the left bay, the north
+#         leg turns right from an exclusive lane and the south leg's heavy right turn (72 %) has two
+#         lanes, one shared with the through movement; Nixon's south leg likewise has an exclusive
+#         right-turn lane. Elsewhere the default lane use (iptm.traffic.network.lane_use) has
+#         PTE's link counts, except Barton's north leg (two right-turn lanes, PTE one right link).
 #  [NHTS] FHWA Highway Statistics 2006, table NT-3 (2001 NHTS, vehicle trips by start hour,
 #         Wednesday): 3 PM 3,888, 4 PM 3,959, 5 PM 4,377, 6 PM 3,746 (thousands). The hourly
 #         profile below is this shape relative to the 4-5 PM hour the volumes describe.
@@ -52,7 +60,7 @@ corridor_length_m: 4125.0     # entry 300 m before Green + 3525 m [ISSUE] + 300 
 cycle_s: 100.0                # [PAPER] common cycle
 yellow_s: 4.0                 # ITE change interval for ~40 mph approaches (3.5-4.5 s)
 all_red_s: 2.0                # typical red clearance
-right_turn_on_red: false      # legal in Michigan unless posted; off: with it the Huron Pkwy approaches gridlocked after ~3 h (more side traffic merges into the corridor)
+right_turn_on_red: true       # legal in Michigan unless posted (MCL 257.612)
 # Progression (two-way bandwidth) at the design speed; signal 1's offset is fixed.
 progression_speed_mps: 15.6   # 35 mph design speed, just below the 40 mph limit
 first_offset_s: 0.0
@@ -73,9 +81,10 @@ timing:
   protect_left_vph: 240.0     # HCM: a left of >= 240 veh/h warrants protection
   protect_cross_product: 90000.0  # FHWA Signal Timing Manual: left x opposing volume > 90,000 (two opposing lanes)
   allow_split_side: true      # split side-street phasing where it needs less green (heavy side lefts)
-  arterial_priority_x: 0.9    # an intersection over capacity at the design flow (Webster v/c above this) times the
-                              # coordinated corridor phases for v/c 0.9 and gives the side streets the rest (arterial
-                              # priority; HCM: v/c 0.85-0.95 is the usual design target)
+  arterial_priority_x: null   # Webster's equal v/c for every phase, side streets included, even where the peak
+                              # hour is over capacity (Green in 5-6 PM: v/c 1.10); a number instead times the
+                              # corridor phases for that v/c there and starves the side streets (HCM design target
+                              # v/c 0.85-0.95)
   opposite_band_weight: null  # MAXBAND k: null = opposite / ego through volume summed over the signals
   offset_step_s: 1.0          # offset search resolution
   offset_restarts: 6          # seeded random starts besides the two one-way waves
@@ -85,7 +94,8 @@ intersections:
     ego_turns: {left: 0.045, right: 0.050}        # column 1 (westbound)
     opposite_turns: {left: 0.224, right: 0.068}   # column 2 (eastbound)
     side_right: {vph: 699, lanes: 2, length_m: 300, turns: {left: 0.522, right: 0.226}}  # north: Demand[5][1], column 3
-    side_left:  {vph: 765, lanes: 2, length_m: 300, turns: {left: 0.133, right: 0.717}}  # south: Demand[5][2], column 4
+    side_left:  {vph: 765, lanes: 2, length_m: 300, turns: {left: 0.133, right: 0.717},  # south: Demand[5][2], column 4
+                 lane_use: [r, rs, l]}   # [PTE-LINKS] two right, one through, one left link
   - name: Huron Pkwy     # PTE index 4; 4-leg. Turns: PTE beta[4]
     pos_m: 1290.0        # +990 m [ISSUE]
     ego_turns: {left: 0.176, right: 0.012}
@@ -97,7 +107,8 @@ intersections:
     ego_turns: {left: 0.033, right: 0.193}
     opposite_turns: {left: 0.104, right: 0.016}
     side_right: {vph: 174, lanes: 1, length_m: 300, turns: {left: 0.190, right: 0.448}}  # north: Demand[3][0]
-    side_left:  {vph: 390, lanes: 2, length_m: 300, turns: {left: 0.526, right: 0.423}}  # south: Demand[3][1]
+    side_left:  {vph: 390, lanes: 2, length_m: 300, turns: {left: 0.526, right: 0.423},  # south: Demand[3][1]
+                 lane_use: [r, s, l]}    # [PTE-LINKS] one right, one through, one left link
   - name: Traverwood     # PTE index 2; T junction, side leg on the north (= ego's right). Turns: PTE beta[2]
     pos_m: 1925.0        # +410 m [ISSUE]
     ego_turns: {left: 0.000, right: 0.059}

@@ -39,6 +39,23 @@ class SideStreet(Strict):
     lanes: int = Field(ge=1, le=4)
     length_m: float = Field(gt=10)
     turns: Turns
+    lane_use: list[str] | None = Field(default=None, description=(
+        "movements of each stop-line lane from the right, letters of l/s/r (e.g. [r, rs, l]); "
+        "lanes + 1 entries with a left bay, else lanes; None: iptm.traffic.network.lane_use's default"))
+
+    @model_validator(mode="after")
+    def _lane_use(self):
+        if self.lane_use is not None:
+            bad = [u for u in self.lane_use if not u or set(u) - set("lsr")]
+            if bad:
+                raise ValueError(f"lane_use={self.lane_use}: entries {bad} must be non-empty strings of "
+                                 f"l, s, r (left, straight, right)")
+            t = self.turns
+            for m, f in (("l", t.left), ("s", t.through), ("r", t.right)):
+                if f > 0 and not any(m in u for u in self.lane_use):
+                    raise ValueError(f"lane_use={self.lane_use} serves no lane for movement {m!r}, "
+                                     f"which has fraction {f} (allowed: a lane with {m!r}, or fraction 0)")
+        return self
 
 
 class Intersection(Strict):
@@ -85,8 +102,9 @@ class Timing(Strict):
     protect_left_vph: float = Field(gt=0)
     protect_cross_product: float = Field(gt=0)
     allow_split_side: bool
-    arterial_priority_x: float = Field(gt=0, le=1.5, description=(
-        "above this design v/c the corridor phases are timed for it and side streets get the rest"))
+    arterial_priority_x: float | None = Field(default=None, gt=0, le=1.5, description=(
+        "where even the peak hour's flow is over capacity, the corridor phases are timed for this v/c "
+        "and side streets get the rest; None: Webster for every phase however over capacity"))
     opposite_band_weight: float | None = Field(default=None, gt=0, description=(
         "MAXBAND weight k of the opposite band; None = opposite / ego through volume"))
     offset_step_s: float = Field(gt=0, le=10)
@@ -149,6 +167,15 @@ class TrafficConfig(Strict):
                 raise ValueError(f"intersection {i.name!r}: main_green_s / opposite_lead_s are "
                                  f"generated with timing.method={self.timing.method!r} (allowed: "
                                  f"leave them out, or timing.method=explicit)")
+        for i in self.intersections:
+            for leg in (i.side_left, i.side_right):
+                if leg is not None and leg.lane_use is not None:
+                    want = leg.lanes + (1 if self.left_bay_m > 0 else 0)
+                    if len(leg.lane_use) != want:
+                        raise ValueError(
+                            f"intersection {i.name!r}: lane_use={leg.lane_use} has {len(leg.lane_use)} "
+                            f"entries; the leg has {want} stop-line lanes (lanes={leg.lanes}"
+                            f"{' + the left bay' if self.left_bay_m > 0 else ''})")
         for i in self.intersections:
             if not i.pos_m < self.corridor_length_m - 20:
                 raise ValueError(

@@ -69,8 +69,100 @@ def _write(path: Path, root: ET.Element) -> None:
     tmp.replace(path)
 
 
+APPROACHES = ("ego", "opp", "L", "R")
+
+
+def approach_in_edge(cfg: TrafficConfig, k: int, app: str) -> str:
+    """The edge ending at the stop line of approach ``app`` (ego / opp / L / R) of intersection
+    ``k`` (0-based): the bay when bays are configured."""
+    base = {"ego": f"ego_{k}", "opp": f"opp_{k + 1}", "L": f"J{k + 1}_L_in", "R": f"J{k + 1}_R_in"}[app]
+    return f"{base}_bay" if cfg.left_bay_m > 0 else base
+
+
+def approach_lanes(cfg: TrafficConfig, k: int, app: str) -> int:
+    inter = cfg.intersections[k]
+    if app in ("ego", "opp"):
+        return cfg.lanes
+    leg = inter.side_left if app == "L" else inter.side_right
+    if leg is None:
+        raise ValueError(f"intersection {inter.name!r} has no side leg {app}")
+    return leg.lanes
+
+
+def lane_use(cfg: TrafficConfig, k: int, app: str) -> list[str]:
+    """Movements served by each stop-line lane of an approach, from the right (``l``/``s``/``r``).
+
+    A side leg's ``lane_use`` from config wins; otherwise: the through lanes serve through, the
+    rightmost also the right turn, and the left bay the left turn; a leg without through traffic
+    (a T junction) turns right from its through lanes; an approach without left turns uses its bay
+    lane as a through lane and turns right from an exclusive rightmost lane. Movements with zero
+    turning fraction get no lane. The network is built with exactly these connections."""
+    from iptm.traffic.demand import _fractions
+
+    inter = cfg.intersections[k]
+    if app in ("L", "R"):
+        leg = inter.side_left if app == "L" else inter.side_right
+        if leg is not None and leg.lane_use is not None:
+            return list(leg.lane_use)
+    fr = _fractions(cfg, k + 1, app)
+    has = {m[0]: fr[name] > 1e-12 for m, name in (("l", "left"), ("s", "through"), ("r", "right"))}
+    n = approach_lanes(cfg, k, app)
+    bay = cfg.left_bay_m > 0
+    if not bay:
+        lanes = ["s" if has["s"] else "" for _ in range(n)]
+        if has["r"]:
+            lanes[0] += "r"
+        if has["l"]:
+            lanes[-1] += "l"
+        return ["".join(sorted(u)) or "s" for u in lanes]
+    if has["l"]:
+        thr = ["s"] * n if has["s"] else ["r"] * n
+        if has["s"] and has["r"]:
+            thr[0] = "rs"
+        return thr + ["l"]
+    if has["r"] and has["s"]:
+        return ["r"] + ["s"] * n
+    return (["s"] if has["s"] else ["r"]) * (n + 1)
+
+
+def connections(cfg: TrafficConfig) -> list[tuple[str, str, int, int]]:
+    """(from edge, to edge, from lane, to lane) of every turning connection at the signals, from
+    :func:`lane_use`: the i-th lane (from the right) of a right turn or a through movement goes to
+    target lane i (the last if there are fewer), the i-th from the left of a left turn to the
+    i-th target lane from the left."""
+    from iptm.traffic.demand import _turn_targets
+
+    out = []
+    for k, inter in enumerate(cfg.intersections):
+        for app in APPROACHES:
+            if app in ("L", "R") and (inter.side_left if app == "L" else inter.side_right) is None:
+                continue
+            use = lane_use(cfg, k, app)
+            src = approach_in_edge(cfg, k, app)
+            tg = _turn_targets(cfg, k + 1, app)
+            for m, name in (("r", "right"), ("s", "through"), ("l", "left")):
+                lanes = [j for j, u in enumerate(use) if m in u]
+                if not lanes:
+                    continue
+                edge, after = tg[name]
+                if after in ("L", "R"):
+                    n_to = approach_lanes(cfg, k, after)
+                elif edge.startswith(("ego_", "opp_")):
+                    n_to = cfg.lanes
+                else:
+                    continue
+                if m == "l":
+                    for i, j in enumerate(reversed(lanes)):
+                        out.append((src, edge, j, n_to - 1 - min(i, n_to - 1)))
+                else:
+                    for i, j in enumerate(lanes):
+                        out.append((src, edge, j, min(i, n_to - 1)))
+    return out
+
+
 def write_plain_xml(cfg: TrafficConfig, out_dir: Path) -> tuple[Path, Path]:
-    """Write ``corridor.nod.xml`` and ``corridor.edg.xml``; return their paths."""
+    """Write ``corridor.nod.xml``, ``corridor.edg.xml`` and ``corridor.con.xml`` (the turning
+    connections of :func:`connections`); return the node and edge paths."""
     out_dir.mkdir(parents=True, exist_ok=True)
     n = len(cfg.intersections)
     nodes = ET.Element("nodes")
@@ -112,6 +204,10 @@ def write_plain_xml(cfg: TrafficConfig, out_dir: Path) -> tuple[Path, Path]:
     nod, edg = out_dir / "corridor.nod.xml", out_dir / "corridor.edg.xml"
     _write(nod, nodes)
     _write(edg, edges)
+    con = ET.Element("connections")
+    for a, b, i, j in connections(cfg):
+        ET.SubElement(con, "connection", **{"from": a, "to": b, "fromLane": str(i), "toLane": str(j)})
+    _write(out_dir / "corridor.con.xml", con)
     return nod, edg
 
 
@@ -188,6 +284,11 @@ def phase_list(cfg: TrafficConfig, k: int, st: dict[str, str]) -> list[tuple[flo
         for leg, g in zip(p.side_legs, p.side_greens_s):
             out += [(g, st[f"side_{leg}_green"]), (cfg.yellow_s, st[f"side_{leg}_yellow"]),
                     (cfg.all_red_s, st["all_red"])]
+    elif p.side_mode in ("lead_L", "lead_R"):
+        # one leg alone (its left protected), then both legs: the leading leg keeps its green
+        leg = p.side_mode[-1]
+        out += [(p.side_greens_s[0], st[f"side_{leg}_green"]), (p.side_greens_s[1], st["side_green"]),
+                (cfg.yellow_s, st["side_yellow"]), (cfg.all_red_s, st["all_red"])]
     else:
         out += [(p.side_greens_s[0], st["side_green"]), (cfg.yellow_s, st["side_yellow"]),
                 (cfg.all_red_s, st["all_red"])]
@@ -264,7 +365,8 @@ def build_network(cfg: TrafficConfig, out_dir: Path | str) -> BuiltNetwork:
     out_dir = Path(out_dir)
     nod, edg = write_plain_xml(cfg, out_dir)
     raw = out_dir / "corridor_raw.net.xml"
-    _netconvert(["-n", str(nod), "-e", str(edg), "-o", str(raw), *_COMMON_NETCONVERT],
+    _netconvert(["-n", str(nod), "-e", str(edg), "-x", str(out_dir / "corridor.con.xml"), "-o", str(raw),
+                 *_COMMON_NETCONVERT],
                 out_dir / "netconvert_1.log")
     net = sumolib.net.readNet(str(raw), withInternal=True)
     tll = ET.Element("tlLogics")

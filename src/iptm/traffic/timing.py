@@ -1,12 +1,19 @@
 """Fixed-time signal timing generated from the demand, as a traffic engineer would set it
 (issue 11): per intersection the phasing (protected corridor lefts where the volumes call for
-them, side streets together or split), the splits of the common cycle from critical-lane flow
-ratios (Webster's rule), and the offsets for two-way progression (bandwidth maximisation over both
+them, side streets together, split or one leg leading), the splits of the common cycle from
+critical lane-by-lane flow ratios (Webster's rule), and the offsets for two-way progression (bandwidth maximisation over both
 corridor directions by coordinate search).
 
 Everything derives from :class:`iptm.traffic.config.TrafficConfig`: movement flows are the flows the
 demand generator produces (the same origins, paths and turning fractions, :func:`movement_flows`),
-taken at the design hour (the largest profile factor) and divided by the peak-hour factor.
+taken at the design hour (the largest profile factor) and divided by the peak-hour factor; where
+that design flow is over capacity, at the design hour's own flow (the simulated demand is uniform
+within each hour, so the peak-hour factor's 15-minute peak does not occur); where even that is
+over capacity, the phases share the cycle at equal v/c (Webster), or, with
+``timing.arterial_priority_x``, the corridor phases are timed for that v/c and the side streets
+get the rest. The lanes are those the network is built with (:func:`iptm.traffic.network.lane_use`):
+flow ratios are lane by lane (:func:`lane_flow_ratio`), so a shared lane whose turners exceed its
+share counts as the de facto turn lane it is (HCM).
 
 Phasing, per intersection (phases with a change interval ``yellow_s + all_red_s`` after them):
 
@@ -16,8 +23,10 @@ Phasing, per intersection (phases with a change interval ``yellow_s + all_red_s`
   a corridor left needs protection (volume >= ``protect_left_vph`` or left x opposing through >=
   ``protect_cross_product``; FHWA Signal Timing Manual / HCM guidance, values in conf/traffic);
 * ``main``: both corridor directions, lefts permissive;
-* side streets: ``together`` (both legs, lefts permissive) or ``split`` (each leg alone, its left
-  protected), whichever needs less green (sum of critical flow ratios plus the extra lost time).
+* side streets: ``together`` (both legs, lefts permissive), ``split`` (each leg alone, its left
+  protected, a change interval each) or ``lead_L`` / ``lead_R`` (one leg alone with its left
+  protected, then both together without a change interval between), whichever needs the least
+  green (sum of critical flow ratios times the cycle plus the change intervals).
 
 Splits: effective green = displayed green (lost time per phase = start-up 2 s + change interval -
 2 s extension = change interval, HCM), so the green to share is ``cycle - n_change x (yellow +
@@ -35,9 +44,10 @@ vehicle at ``progression_speed_mps`` meets green (not yellow) at every signal, o
 """
 from __future__ import annotations
 
+import itertools
 import json
 import math
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from functools import lru_cache
 from typing import TYPE_CHECKING
 
@@ -64,7 +74,9 @@ class IntersectionPlan:
 
     @property
     def n_change(self) -> int:
-        return 1 + len(self.side_greens_s)
+        """Change intervals per cycle: after the corridor phases, after each split side phase
+        (together / lead: one for the side streets)."""
+        return 1 + (len(self.side_greens_s) if self.side_mode == "split" else 1)
 
     def ego_green(self) -> tuple[float, float]:
         """(start within cycle relative to the offset, duration) of the ego through green."""
@@ -272,20 +284,47 @@ def _split_greens(avail: float, ys: list[float], g_min: float) -> list[float]:
             fixed[i] = g_min
 
 
-def plan_intersection(cfg: "TrafficConfig", k: int, fl: dict) -> IntersectionPlan:
+def lane_flow_ratio(use: list[str], flows: dict, sat_vphpl: float, right_equivalent: float) -> float:
+    """Critical flow ratio of an approach's through and right-turn lanes, lane by lane (HCM: a
+    shared lane whose turners exceed its even share is a de facto turn lane). ``use``: the
+    movements of each stop-line lane (:func:`iptm.traffic.network.lane_use`). Drivers spread over
+    the lanes that serve their movement so as to equalise them, so the ratio is the largest, over
+    every set S of those lanes, of the flow that can use only lanes in S (right turns in
+    through-car equivalents) over the saturation flow of S."""
+    lanes = [j for j, u in enumerate(use) if set(u) & {"s", "r"}]
+    dem = {"s": flows["through"], "r": flows["right"] * right_equivalent}
+    serves = {m: frozenset(j for j in lanes if m in use[j]) for m in ("s", "r")}
+    worst = 0.0
+    for r in range(1, len(lanes) + 1):
+        for sub in itertools.combinations(lanes, r):
+            ss = set(sub)
+            q = sum(dem[m] for m in ("s", "r") if dem[m] > 0 and serves[m] and serves[m] <= ss)
+            worst = max(worst, q / (len(sub) * sat_vphpl))
+    return worst
+
+
+SIDE_MODES = ("together", "split", "lead_L", "lead_R")
+
+
+def plan_intersection(cfg: "TrafficConfig", k: int, fl: dict, arterial_priority: bool = True) -> IntersectionPlan:
+    """Phasing and Webster splits of intersection ``k`` for the movement flows ``fl``; with
+    ``arterial_priority`` an intersection over ``timing.arterial_priority_x`` times its corridor
+    phases for that v/c and gives the side streets the rest."""
+    from iptm.traffic.network import lane_use
+
     tm = cfg.timing
     inter = cfg.intersections[k]
     s = tm.sat_flow_vphpl
-    n = cfg.lanes
     chg = cfg.yellow_s + cfg.all_red_s
 
-    def tr_ratio(app: dict, lanes: int) -> float:
-        v = app["through"] + app["right"]
-        if v <= 0:
-            return 0.0
-        p_r = app["right"] / v
-        s_tr = s / (1.0 + p_r * (tm.right_turn_equivalent - 1.0))
-        return v / (lanes * s_tr)
+    def tr_ratio(app: str) -> float:
+        return lane_flow_ratio(lane_use(cfg, k, app), fl[app], s, tm.right_turn_equivalent)
+
+    def n_left(app: str) -> int:
+        return max(1, sum("l" in u for u in lane_use(cfg, k, app)))
+
+    def perm_sat(v_o: float) -> float:
+        return permitted_left_sat_vph(v_o, tm.left_critical_headway_s, tm.left_followup_headway_s)
 
     ego, opp = fl["ego"], fl["opp"]
     v_o_for_ego = opp["through"] + opp["right"]
@@ -298,14 +337,9 @@ def plan_intersection(cfg: "TrafficConfig", k: int, fl: dict) -> IntersectionPla
     lead = {(False, False): "none", (True, False): "ego_lead", (False, True): "opposite_lead",
             (True, True): "dual_lead"}[(need["ego"], need["opp"])]
     s_lp = s * tm.protected_left_factor
-    y_lead = 0.0
-    if lead == "ego_lead":
-        y_lead = ego["left"] / s_lp
-    elif lead == "opposite_lead":
-        y_lead = opp["left"] / s_lp
-    elif lead == "dual_lead":
-        y_lead = max(ego["left"], opp["left"]) / s_lp
-    y_e, y_o = tr_ratio(ego, n), tr_ratio(opp, n)
+    yl_e, yl_o = ego["left"] / (n_left("ego") * s_lp), opp["left"] / (n_left("opp") * s_lp)
+    y_lead = {"none": 0.0, "ego_lead": yl_e, "opposite_lead": yl_o, "dual_lead": max(yl_e, yl_o)}[lead]
+    y_e, y_o = tr_ratio("ego"), tr_ratio("opp")
     if lead == "ego_lead":
         y_e = max(y_e - y_lead, 0.0)     # the ego through also runs in its lead
     elif lead == "opposite_lead":
@@ -314,33 +348,34 @@ def plan_intersection(cfg: "TrafficConfig", k: int, fl: dict) -> IntersectionPla
     # permissive corridor lefts (no protection) must fit in the main green: add their ratio
     for d, app, v_o in (("ego", ego, v_o_for_ego), ("opp", opp, v_o_for_opp)):
         if not need[d] and app["left"] > 0:
-            y_main = max(y_main, app["left"] / permitted_left_sat_vph(v_o, tm.left_critical_headway_s,
-                                                                       tm.left_followup_headway_s))
+            y_main = max(y_main, app["left"] / (n_left(d) * perm_sat(v_o)))
     legs = [(side, leg) for side, leg in (("L", inter.side_left), ("R", inter.side_right)) if leg is not None]
-    # side streets together (lefts permissive against the other leg) ...
-    y_tog = 0.0
-    y_split = []
-    for side, leg in legs:
-        app = fl[side]
+    yt, yp, yperm = {}, {}, {}
+    for side, _leg in legs:
         other = fl["R" if side == "L" else "L"]
-        v_o = other["through"] + other["right"]
-        y_t = tr_ratio(app, leg.lanes)
-        y_l = app["left"] / permitted_left_sat_vph(v_o, tm.left_critical_headway_s, tm.left_followup_headway_s)
-        y_tog = max(y_tog, y_t, y_l)
-        y_split.append(max(y_t, app["left"] / s_lp))
+        yt[side] = tr_ratio(side)
+        yp[side] = fl[side]["left"] / (n_left(side) * s_lp)
+        yperm[side] = fl[side]["left"] / (n_left(side) * perm_sat(other["through"] + other["right"]))
     c = cfg.cycle_s
-    # ... or split (each leg its own phase and change interval): the cheaper in green time
-    mode = "together"
-    if len(legs) == 2 and tm.allow_split_side and sum(y_split) * c + chg < y_tog * c:
-        mode = "split"
-    side_ys = y_split if mode == "split" else [y_tog]
-    n_change = 1 + len(side_ys)
+    # side-street phasing, whichever needs the least green (flow ratios x cycle + change intervals):
+    # together (lefts permissive against the other leg), split (each leg alone, its left
+    # protected, a change interval each), or one leg leading with its left protected, then both
+    # together (no change interval between: the leading leg keeps its green)
+    options = {"together": ([max(max(yt[sd], yperm[sd]) for sd, _ in legs)], ("LR",), 1)}
+    if len(legs) == 2 and tm.allow_split_side:
+        options["split"] = ([max(yt[sd], yp[sd]) for sd, _ in legs], tuple(sd for sd, _ in legs), 2)
+        for x, o in (("L", "R"), ("R", "L")):
+            rest = max(yt[o], yperm[o], yt[x] - yp[x], 0.0)
+            options[f"lead_{x}"] = ([yp[x], rest], (x, "LR"), 1)
+    mode = min(options, key=lambda m: (sum(options[m][0]) * c + options[m][2] * chg, SIDE_MODES.index(m)))
+    side_ys, side_legs, n_side_chg = options[mode]
+    n_change = 1 + n_side_chg
     avail = c - n_change * chg
     ys = ([y_lead] if lead != "none" else []) + [y_main] + side_ys
     n_art = len(ys) - len(side_ys)
     x_webster = sum(ys) * c / avail
-    if x_webster > tm.arterial_priority_x:
-        # over capacity at the design flow: the coordinated corridor phases get the green for
+    if arterial_priority and tm.arterial_priority_x is not None and x_webster > tm.arterial_priority_x:
+        # over capacity: the coordinated corridor phases get the green for
         # v/c = arterial_priority_x, the side streets share the rest (>= min green)
         g_art = [max(tm.min_green_s, y * c / tm.arterial_priority_x) for y in ys[:n_art]]
         rest = avail - sum(g_art)
@@ -360,8 +395,7 @@ def plan_intersection(cfg: "TrafficConfig", k: int, fl: dict) -> IntersectionPla
     main_s = float(avail - lead_s - sum(side_g))
     return IntersectionPlan(
         name=inter.name, lead=lead, lead_s=lead_s, main_green_s=main_s, side_mode=mode,
-        side_greens_s=side_g, side_legs=tuple(sd for sd, _ in legs) if mode == "split" else ("LR",),
-        offset_s=0.0,
+        side_greens_s=side_g, side_legs=side_legs, offset_s=0.0,
         y={"lead": round(y_lead, 4), "main": round(y_main, 4), "side": [round(y, 4) for y in side_ys],
            "sum": round(sum(ys), 4), "available_share": round(avail / c, 4),
            "x_webster": round(x_webster, 4)},
@@ -385,8 +419,22 @@ def _compute(cfg: "TrafficConfig") -> SignalPlan:
     if tm.method == "explicit":
         plans = [_explicit_plan(cfg, k) for k in range(n)]
     else:
+        # Webster (every phase, side streets included, at the same v/c) at the design flow; where
+        # that is over capacity, at the peak hour's own flow (no within-hour peaking: the demand
+        # is uniform within each hour); where even that is, arterial priority at the peak hour
         fl = movement_flows(cfg, factor)
-        plans = [plan_intersection(cfg, k, fl[k]) for k in range(n)]
+        fl_peak = movement_flows(cfg, max(cfg.demand_profile))
+        plans = []
+        for k in range(n):
+            p = plan_intersection(cfg, k, fl[k], arterial_priority=False)
+            basis = "design"
+            if p.y["x_webster"] > 1.0:
+                p = plan_intersection(cfg, k, fl_peak[k], arterial_priority=False)
+                basis = "peak_hour"
+                if p.y["x_webster"] > 1.0 and tm.arterial_priority_x is not None:
+                    p = plan_intersection(cfg, k, fl_peak[k], arterial_priority=True)
+                    basis = "peak_hour_arterial_priority"
+            plans.append(replace(p, y={**p.y, "basis": basis}))
     explicit_offsets = [i.offset_s for i in cfg.intersections]
     if tm.offsets == "two_way":
         w = tm.opposite_band_weight
@@ -404,7 +452,6 @@ def _compute(cfg: "TrafficConfig") -> SignalPlan:
     offs = [float(e) if e is not None else float(o) for e, o in zip(explicit_offsets, offs)]
     if any(e is not None for e in explicit_offsets):
         be, bo = bandwidths(cfg, plans, offs)
-    from dataclasses import replace
     plans = tuple(replace(p, offset_s=float(o % cfg.cycle_s)) for p, o in zip(plans, offs))
     return SignalPlan(intersections=plans, bandwidth_ego_s=be, bandwidth_opp_s=bo,
                       design_factor=round(factor, 4), method=f"{tm.method}/{tm.offsets}")
