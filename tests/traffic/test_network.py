@@ -121,3 +121,22 @@ def test_demand_seeded(tmp_path):
     build_demand(cfg1, c)
     assert (a / "demand.rou.xml").read_bytes() == (b / "demand.rou.xml").read_bytes()
     assert (a / "demand.rou.xml").read_bytes() != (c / "demand.rou.xml").read_bytes()
+
+
+def test_network_lanes_are_the_lane_use_the_timing_assumes(tcfg, built):
+    """Every signal approach is built with exactly the lane use the timing rates
+    (iptm.traffic.network.lane_use): the movements of each stop-line lane in the network."""
+    import sumolib
+
+    from iptm.traffic.network import APPROACHES, approach_in_edge, lane_use
+
+    d, _ = built
+    net = sumolib.net.readNet(str(d / "network" / "corridor.net.xml"))
+    for k, inter in enumerate(tcfg.intersections):
+        for app in APPROACHES:
+            if app in ("L", "R") and (inter.side_left if app == "L" else inter.side_right) is None:
+                continue
+            edge = net.getEdge(approach_in_edge(tcfg, k, app))
+            built_use = ["".join(sorted({c.getDirection().lower() for c in ln.getOutgoing()} & set("lsr")))
+                         for ln in edge.getLanes()]
+            assert built_use == ["".join(sorted(u)) for u in lane_use(tcfg, k, app)], (inter.name, app)

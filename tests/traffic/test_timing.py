@@ -135,3 +135,37 @@ def test_two_way_progression_both_bandwidths_nonzero(tcfg, built):
     # and the generator's own bandwidths agree within the 1 s sampling of this check
     assert abs(bands["ego"] - signals["bandwidth_ego_s"]) <= 2.0
     assert abs(bands["opp"] - signals["bandwidth_opposite_s"]) <= 2.0
+
+
+def test_lane_flow_ratio_hand_values():
+    """Lane by lane (HCM de facto turn lanes): the worst set of lanes over the flow that can use
+    only it, right turns in through-car equivalents (E_R = 1.18), s = 1800 veh/h/lane."""
+    from iptm.traffic.timing import lane_flow_ratio
+
+    fl = {"left": 102.0, "through": 115.0, "right": 549.0}
+    # right turns may use both lanes: (549 x 1.18 + 115) / 3600
+    assert lane_flow_ratio(["r", "rs", "l"], fl, 1800.0, 1.18) == pytest.approx((549 * 1.18 + 115) / 3600)
+    # right turns only in the shared lane 0: that lane alone is critical, 549 x 1.18 / 1800 (the
+    # lane-group average (549 x 1.18 + 115) / 3600 hid it)
+    assert lane_flow_ratio(["rs", "s", "l"], fl, 1800.0, 1.18) == pytest.approx(549 * 1.18 / 1800)
+    # a through-heavy approach: the through vehicles spread over both lanes
+    fl2 = {"left": 0.0, "through": 1000.0, "right": 60.0}
+    assert lane_flow_ratio(["rs", "s"], fl2, 1800.0, 1.18) == pytest.approx((60 * 1.18 + 1000) / 3600)
+
+
+def test_side_streets_are_timed_on_their_own_demand():
+    """Issue 18: Green's side streets ran at v/c 1.9 (11 s of green each against the arterial's
+    priority) and 2,640 of 24,588 vehicles were never inserted. With Webster's equal v/c for
+    every phase, the worst side-street lane group of each intersection is no more saturated than
+    its corridor lane groups, at the 4-5 PM flow of the paper config."""
+    from iptm.config import load_config, validate_group
+    from iptm.traffic.realism import lane_groups
+
+    cfg = validate_group("traffic", load_config([])["traffic"])
+    lg = lane_groups(cfg)
+    for name, g in lg.groupby("signal"):
+        side = g[g["app"].isin(["L", "R"])]["vc_4_5pm"].max()
+        corridor = g[g["app"].isin(["ego", "opp"])]["vc_4_5pm"].max()
+        assert side <= max(corridor, 0.9) + 0.05, (name, side, corridor)
+    green = lg[lg["signal"] == "Green"]
+    assert green[green["app"].isin(["L", "R"])]["vc_4_5pm"].max() < 1.05

@@ -145,6 +145,8 @@ def connections(cfg: TrafficConfig) -> list[tuple[str, str, int, int]]:
                 if not lanes:
                     continue
                 edge, after = tg[name]
+                if edge is None:
+                    continue
                 if after in ("L", "R"):
                     n_to = approach_lanes(cfg, k, after)
                 elif edge.startswith(("ego_", "opp_")):

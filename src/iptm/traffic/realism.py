@@ -44,7 +44,12 @@ def _approach_edges(k: int, app: str) -> tuple[str, str]:
 
 
 def lane_groups(cfg: TrafficConfig, net_file: Path | str | None = None) -> pd.DataFrame:
-    """Analytic lane-group table: flows, greens, capacity, v/c, HCM delay and LOS."""
+    """Analytic lane-group table: flows, greens, capacity, v/c, HCM delay and LOS. Through and
+    right lanes are rated lane by lane as the network is built (:func:`iptm.traffic.network.lane_use`,
+    :func:`iptm.traffic.timing.lane_flow_ratio`): the group's v/c is its critical lane's."""
+    from iptm.traffic.network import lane_use
+    from iptm.traffic.timing import lane_flow_ratio
+
     tm = cfg.timing
     plan = cfg.plan()
     fl_peak = movement_flows(cfg)
@@ -54,16 +59,19 @@ def lane_groups(cfg: TrafficConfig, net_file: Path | str | None = None) -> pd.Da
     rows = []
     for k, (inter, p) in enumerate(zip(cfg.intersections, plan.intersections)):
         legs = {"L": inter.side_left, "R": inter.side_right}
+        lead_leg = p.side_mode[-1] if p.side_mode in ("lead_L", "lead_R") else None
         for app in ("ego", "opp", "L", "R"):
             if app in legs and legs[app] is None:
                 continue
-            lanes = cfg.lanes if app in ("ego", "opp") else legs[app].lanes
+            use = lane_use(cfg, k, app)
             if app == "ego":
                 g_thr = p.ego_green()[1]
             elif app == "opp":
                 g_thr = p.opp_green()[1]
             elif p.side_mode == "split":
                 g_thr = p.side_greens_s[list(p.side_legs).index(app)]
+            elif lead_leg is not None:
+                g_thr = sum(p.side_greens_s) if app == lead_leg else p.side_greens_s[1]
             else:
                 g_thr = p.side_greens_s[0]
             other = {"ego": "opp", "opp": "ego", "L": "R", "R": "L"}[app]
@@ -74,39 +82,43 @@ def lane_groups(cfg: TrafficConfig, net_file: Path | str | None = None) -> pd.Da
                     q_peak, q_des = vp["left"], vd["left"]
                     if q_peak <= 0:
                         continue
-                    n_l = 1
+                    n_l = max(1, sum("l" in u for u in use))
                     v_opp = fl_peak[k][other]["through"] + fl_peak[k][other]["right"]
-                    protected = ((app == "ego" and p.lead in ("ego_lead", "dual_lead"))
-                                 or (app == "opp" and p.lead in ("opposite_lead", "dual_lead"))
-                                 or (app in ("L", "R") and p.side_mode == "split"))
                     s_perm = permitted_left_sat_vph(v_opp, tm.left_critical_headway_s, tm.left_followup_headway_s)
-                    if app in ("ego", "opp") and protected:
-                        cap = s * tm.protected_left_factor * p.lead_s / c + s_perm * p.main_green_s / c
+                    s_prot = s * tm.protected_left_factor
+                    if app in ("ego", "opp") and ((app == "ego" and p.lead in ("ego_lead", "dual_lead"))
+                                                  or (app == "opp" and p.lead in ("opposite_lead", "dual_lead"))):
+                        cap = n_l * (s_prot * p.lead_s + s_perm * p.main_green_s) / c
                         g = p.lead_s + p.main_green_s
                         ctrl = "protected lead + permitted"
-                    elif protected:
-                        cap = s * tm.protected_left_factor * g_thr / c
+                    elif app in ("L", "R") and p.side_mode == "split":
+                        cap = n_l * s_prot * g_thr / c
                         g = g_thr
                         ctrl = "protected (split)"
+                    elif app == lead_leg:
+                        cap = n_l * (s_prot * p.side_greens_s[0] + s_perm * p.side_greens_s[1]) / c
+                        g = g_thr
+                        ctrl = "protected lead + permitted"
                     else:
                         g = p.main_green_s if app in ("ego", "opp") else g_thr
-                        cap = s_perm * g / c
+                        cap = n_l * s_perm * g / c
                         ctrl = "permitted"
+                    n_lanes = n_l
                 else:
                     q_peak = vp["through"] + vp["right"]
                     q_des = vd["through"] + vd["right"]
                     if q_peak <= 0:
                         continue
-                    n_l = lanes
-                    p_r = vp["right"] / q_peak
-                    s_tr = s / (1.0 + p_r * (tm.right_turn_equivalent - 1.0))
-                    cap = s_tr * n_l * g_thr / c
+                    y = lane_flow_ratio(use, vp, s, tm.right_turn_equivalent)
+                    cap = q_peak * g_thr / (c * y) if y > 0 else np.inf
                     g = g_thr
-                    ctrl = "through"
+                    ctrl = "through (lane by lane)"
+                    n_lanes = sum(bool(set(u) & {"s", "r"}) for u in use)
                 x_peak, x_des = q_peak / cap, q_des / cap
                 d = hcm_delay_s(c, g, x_peak, cap)
                 rows.append({"signal": inter.name, "index": k + 1, "approach": APPROACH_NAMES[app],
-                             "app": app, "group": grp, "control": ctrl, "lanes": n_l,
+                             "app": app, "group": grp, "control": ctrl, "lanes": n_lanes,
+                             "lane_use": " ".join(use),
                              "flow_4_5pm_vph": round(q_peak, 1), "flow_design_vph": round(q_des, 1),
                              "green_s": g, "capacity_vph": round(cap, 1),
                              "vc_4_5pm": round(x_peak, 3), "vc_design": round(x_des, 3),
@@ -275,7 +287,7 @@ def remark3_table(signals: dict, bins: pd.DataFrame, trip_map: dict[str, pd.Data
     return pd.DataFrame(rows)
 
 
-def realism_figure(tables: dict[str, pd.DataFrame], png: Path | str, pdf: Path | str) -> None:
+def realism_figure(tables: dict[str, pd.DataFrame], png: Path | str, pdf: Path | str, note: str = "") -> None:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -308,7 +320,7 @@ def realism_figure(tables: dict[str, pd.DataFrame], png: Path | str, pdf: Path |
         ax[2].legend(fontsize=8)
     ax[2].set_xlabel("simulation time (min)")
     ax[2].set_ylabel("vehicles")
-    ax[2].set_title("gridlock watch", fontsize=9)
+    ax[2].set_title("gridlock watch" + (f"\n{note}" if note else ""), fontsize=9)
     fig.tight_layout()
     for p in (png, pdf):
         Path(p).parent.mkdir(parents=True, exist_ok=True)

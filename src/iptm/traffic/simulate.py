@@ -108,6 +108,15 @@ def _sumo_args(cfg: TrafficConfig, net_dir: Path, sumo_log: Path | None) -> list
     return args
 
 
+def _by_origin(ids: Sequence[str]) -> dict[str, int]:
+    """Vehicle counts per origin (the id prefix: thr = ego-route through, ego, opp, J<k><L|R>)."""
+    out: dict[str, int] = {}
+    for vid in ids:
+        o = "thr" if vid.startswith("thr") else vid.rsplit("_", 1)[0]
+        out[o] = out.get(o, 0) + 1
+    return dict(sorted(out.items()))
+
+
 def load_demand_info(net_dir: Path | str) -> dict[str, Any]:
     p = Path(net_dir) / DEMAND_JSON
     if not p.exists():
@@ -162,6 +171,7 @@ def run_simulation(cfg: TrafficConfig, net_dir: Path | str, signals: dict[str, A
     n_collisions = 0
     n_teleports_all = 0
     backlog: list[tuple[float, int, int]] = []      # (t, due but not inserted, on the network)
+    pending_at_end: list[str] | None = None         # due but not inserted when the demand ends
     backlog_every = 60.0
     next_backlog = backlog_every
     vars_ = [tc.VAR_SPEED, tc.VAR_DISTANCE]
@@ -195,6 +205,8 @@ def run_simulation(cfg: TrafficConfig, net_dir: Path | str, signals: dict[str, A
             if t >= next_backlog - 1e-9:
                 backlog.append((t, len(sim.simulation.getPendingVehicles()), sim.vehicle.getIDCount()))
                 next_backlog += backlog_every
+            if pending_at_end is None and t >= cfg.demand_duration_s - 1e-9:
+                pending_at_end = list(sim.simulation.getPendingVehicles())
             if step % steps_per_s == 0:
                 res = sim.vehicle.getAllSubscriptionResults()
                 for vid, r in res.items():
@@ -238,6 +250,9 @@ def run_simulation(cfg: TrafficConfig, net_dir: Path | str, signals: dict[str, A
         "n_through_demand": n_thr, "n_through_departed": len(depart),
         "n_through_arrived": len(arrived), "n_teleported_through": len(teleported),
         "n_collisions": int(n_collisions), "n_pending_insertion_end": n_pending,
+        "n_vehicles_demand": int(demand["n_vehicles"]),
+        "pending_at_demand_end": len(pending_at_end) if pending_at_end is not None else None,
+        "pending_at_demand_end_by_origin": _by_origin(pending_at_end or []),
         "n_teleported_all": int(n_teleports_all),
         "pending_max": max((b[1] for b in backlog), default=0),
         "backlog_series": [list(b) for b in backlog],

@@ -202,9 +202,18 @@ def realism(traffic: Mapping | TrafficConfig, forecast: Mapping | ForecastConfig
             "n_through_demand": summary["n_through_demand"], "n_through_arrived": summary["n_through_arrived"],
             "n_teleported_all": summary.get("n_teleported_all"), "pending_max": summary.get("pending_max"),
             "n_pending_insertion_end": summary.get("n_pending_insertion_end"),
+            "n_vehicles_demand": summary.get("n_vehicles_demand"),
+            "pending_at_demand_end": summary.get("pending_at_demand_end"),
+            "pending_at_demand_end_by_origin": summary.get("pending_at_demand_end_by_origin"),
+            "uninserted_share_at_demand_end": (summary["pending_at_demand_end"] / summary["n_vehicles_demand"]
+                                               if summary.get("n_vehicles_demand") and
+                                               summary.get("pending_at_demand_end") is not None else None),
             "n_collisions": summary["n_collisions"], "sim_wall_s": summary.get("wall_s")}
     atomic_write_json(info, out_json)
-    realism_figure(tabs, out_png, out_pdf)
+    share = info["uninserted_share_at_demand_end"]
+    note = (f"{info['pending_at_demand_end']} of {info['n_vehicles_demand']} demanded vehicles not inserted when "
+            f"the demand ends ({100 * share:.2f} %)" if share is not None else "")
+    realism_figure(tabs, out_png, out_pdf, note)
     log.info("realism: lane groups\n%s", tabs["lane_groups"].to_string(index=False))
     log.info("realism: ego direction per signal\n%s", tabs["ego_signals"].round(2).to_string(index=False))
     log.info("Remark 3 check at signal 1\n%s", r3.to_string(index=False))

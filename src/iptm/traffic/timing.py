@@ -1,8 +1,8 @@
 """Fixed-time signal timing generated from the demand, as a traffic engineer would set it
 (issue 11): per intersection the phasing (protected corridor lefts where the volumes call for
 them, side streets together, split or one leg leading), the splits of the common cycle from
-critical lane-by-lane flow ratios (Webster's rule), and the offsets for two-way progression (bandwidth maximisation over both
-corridor directions by coordinate search).
+critical lane-by-lane flow ratios (Webster's rule), and the offsets for two-way progression
+(bandwidth maximisation over both corridor directions by coordinate search).
 
 Everything derives from :class:`iptm.traffic.config.TrafficConfig`: movement flows are the flows the
 demand generator produces (the same origins, paths and turning fractions, :func:`movement_flows`),
