@@ -65,6 +65,8 @@ FIGURES = [
     *rules.catalyst_figure.output,
     *[f for k, f in rules.traffic_figures.output.items()],
     *rules.eco_figures.output,
+    rules.eco_table.output.png,
+    rules.eco_table.output.pdf,
     rules.traffic_realism.output.png,
     rules.traffic_realism.output.pdf,
 ]

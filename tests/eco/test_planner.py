@@ -127,3 +127,81 @@ def test_time_grid_fine_then_coarse():
 def test_bad_horizon_rejected():
     with pytest.raises(ValueError, match="horizon_s"):
         SpeedPlanner(PlannerParams(**{**PRM.__dict__, "horizon_s": 1.0}))
+
+
+# -- issue 18: a planner that times the greens; every schema-allowed value works ----------------
+def _bounds():
+    """(field, value) at every numeric bound of the planner schema (open bounds just inside)."""
+    import annotated_types as at
+
+    from iptm.eco.config import Planner
+
+    out = []
+    for name, f in Planner.model_fields.items():
+        for m in f.metadata:
+            for attr, shift in (("ge", 0.0), ("gt", 1e-3), ("le", 0.0), ("lt", -1e-3)):
+                b = getattr(m, attr, None)
+                if b is not None and isinstance(m, (at.Ge, at.Gt, at.Le, at.Lt)):
+                    val = b + shift if f.annotation is float else int(b)
+                    out.append((name, val))
+    return out
+
+
+@pytest.mark.parametrize("name,value", _bounds())
+def test_every_schema_bound_of_the_planner_plans_a_drive_through(name, value):
+    """From rest 200 m before a signal whose window is [20, 94] s, behind a leader 60 m ahead at
+    10 m/s: with any planner setting at its schema bound the plan is valid and crosses inside the
+    window (follow_gap_factor = 1 held every vehicle at rest behind a leader before issue 18)."""
+    from iptm.config import ConfigError, load_config, validate_group
+    from iptm.eco.idm import IdmParams
+    from iptm.eco.planner import LeadForecast
+
+    base = load_config([])["eco"]
+    cfg = {**base, "planner": {**base["planner"], name: value}}
+    try:
+        eco = validate_group("eco", cfg)
+    except ConfigError:
+        pytest.skip(f"{name}={value} is refused by a cross-field rule of the schema")
+    prm = PlannerParams.from_config(eco.planner)
+    pl = SpeedPlanner(prm, IdmParams(2.6, 4.0, 1.0, 2.5, 4.5, 5.0))
+    sig = SignalTiming("A", 200.0, 100.0, 0.0, 20.0, 75.0, 5.0)
+    plan = pl.plan(0.0, 0.0, 0.0, [(sig, [(20.0, 94.0)])], v_max_mps=min(13.9, prm.v_max_mps),
+                   leader=LeadForecast.constant_speed(60.0, 10.0), v0_idm_mps=13.9)
+    assert not plan.status.startswith("failed")
+    assert plan.v_mps.min() >= -1e-9 and plan.v_mps.max() <= min(13.9, prm.v_max_mps) + 1e-6
+    assert plan.x_m[-1] > 200.0 and 20.0 - 1e-6 <= crossing_time(plan, 200.0) <= 94.0 + 1e-6
+
+
+def test_stop_plan_never_creeps():
+    """Issue 18: the stop plan stopped at t_stop = 2 d / v0, which grows without bound as v0
+    falls, so a slow vehicle crept towards the line. From 2 m/s, 300 m before a red that lasts
+    beyond the horizon, the plan drives on and stops at the line within the closed-form earliest
+    stop (accelerate, cruise, brake at stop_decel)."""
+    from iptm.eco.planner import earliest_stop_s
+
+    prm = PlannerParams(**{**PRM.__dict__, "stop_decel_mps2": 1.5})
+    pl = SpeedPlanner(prm)
+    plan = pl.plan(0.0, 0.0, 2.0, [(SIG, [(300.0, 340.0)])], V_LIM)
+    assert plan.stops
+    t_stop = earliest_stop_s(400.0 - prm.stop_gap_m, 2.0, V_LIM, prm.a_max_mps2, prm.stop_decel_mps2)
+    assert t_stop < 40.0                                   # 299 s under the old rule
+    # standing at the line (not creeping 100 m short of it) soon after the earliest stop
+    assert plan.position_at(t_stop + 15.0) > 400.0 - prm.stop_gap_m - 5.0
+    assert plan.x_m.max() <= 400.0 - prm.stop_gap_m + 1e-3
+    # closed form: from rest, 100 m, a = 1, b = 1, no cruise (v_max high): peak sqrt(100) = 10 m/s, 20 s
+    assert earliest_stop_s(100.0, 0.0, 50.0, 1.0, 1.0) == pytest.approx(20.0)
+    # braking now already needs more than b: uniform deceleration over the distance, 2 d / v0
+    assert earliest_stop_s(10.0, 10.0, 20.0, 1.0, 1.0) == pytest.approx(2.0)
+
+
+@pytest.mark.parametrize("lo", [45.0, 60.0])
+def test_plan_times_the_green_crossing_as_the_queue_clears(planner, lo):
+    """500 m from a line whose window opens at lo (the queue ahead has cleared): the plan crosses
+    within 1 s of lo, faster than the mean speed the window allows (it glides only as much as the
+    window needs, not at the constant GLOSA speed down to the line), and never stops."""
+    sig = SignalTiming("A", 500.0, 100.0, 0.0, 40.0, 55.0, 5.0)
+    plan = planner.plan(0.0, 0.0, V_LIM, [(sig, [(lo, 90.0)])], V_LIM)
+    tc = crossing_time(plan, 500.0)
+    assert lo - 1e-6 <= tc <= lo + 1.0
+    assert plan.speed_at(tc) > 500.0 / lo
+    assert plan.v_mps[plan.t_s <= tc].min() > PRM.v_crawl_min_mps

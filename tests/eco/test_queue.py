@@ -88,13 +88,12 @@ def test_vehicle_reaching_discharging_queue_is_served_at_saturation_headway():
 
 
 def test_queue_that_cannot_clear_in_one_green_waits_for_the_next():
-    # 30 standing vehicles: crossings 44 + 2k; the 29th would be at 100 (red onset) -> next green
-    # 140 + 2 + 2 = 144.
+    # 30 standing vehicles: crossings 44 + 2k until yellow onset (95: drivers who can stop do);
+    # the 27th would cross at 96 -> next green 140 + 2 + 2 = 144, then every 2 s
     d = 3.75 + 7.5 * np.arange(30)
     cr = predict_crossings(SIG, 10.0, d, np.zeros(30), PRM)
-    np.testing.assert_allclose(cr.crossing_s[:28], 44 + 2 * np.arange(28))
-    assert cr.crossing_s[28] == pytest.approx(144.0)
-    assert cr.crossing_s[29] == pytest.approx(146.0)
+    np.testing.assert_allclose(cr.crossing_s[:26], 44 + 2 * np.arange(26))
+    np.testing.assert_allclose(cr.crossing_s[26:], [144.0, 146.0, 148.0, 150.0])
 
 
 def test_queue_length_nowcast_and_discharge_wave():
@@ -145,3 +144,87 @@ def test_snapshot_length_mismatch_is_an_error():
 def test_unsorted_distances_rejected():
     with pytest.raises(ValueError, match="sorted"):
         predict_crossings(SIG, 0.0, [10.0, 5.0], [0.0, 0.0], PRM)
+
+
+# -- issue 18: yellow is not green; lanes across edges; turners are not carried ---------------
+def test_yellow_is_not_green_except_for_a_vehicle_that_cannot_stop():
+    from iptm.eco.queue import _green_containing
+
+    # SIG: green [40, 95), yellow [95, 100). The old helper counted the whole yellow as green.
+    assert _green_containing(SIG, 97.0) is None
+    assert _green_containing(SIG, 90.0) == (40.0, 95.0)
+    prm1 = QueueParams(**{**PRM.__dict__, "yellow_pass_s": 1.0})
+    assert _green_containing(SIG, 95.5, prm1.yellow_pass_s) == (40.0, 96.0)
+    assert _green_containing(SIG, 96.5, prm1.yellow_pass_s) is None
+    # a free vehicle reaching the line at 97 s (yellow) waits for the next green and crosses
+    # there as the first of its queue: 140 + l_s + h = 144 (the old model let it cross at 97)
+    cr = predict_crossings(SIG, 90.0, [70.0], [10.0], PRM)
+    assert cr.arrival_s[0] == pytest.approx(97.0)
+    assert cr.crossing_s[0] == pytest.approx(144.0) and cr.queued[0]
+
+
+def _barton_like():
+    """Barton's approach as built: two upstream lanes; the bay's lane 0 turns right only, lanes 1
+    and 2 go through (upstream lane 1 feeds both); 18 % turn right."""
+    from iptm.eco.lanes import Approach
+
+    return Approach(signal="A", pos_m=400.0, bay_edge="up_bay", up_edge="up", feeds={0: (0,), 1: (1, 2)},
+                    dirs={0: frozenset("r"), 1: frozenset("s"), 2: frozenset("s")}, f_left=0.0, f_right=0.18)
+
+
+def test_lane_weights_hand_values():
+    ap = _barton_like()
+    assert ap.through_lanes() == (1, 2)
+    assert ap.weights("up_bay", 0) == {}                      # right-turn lane: never ahead of a through vehicle
+    assert ap.weights("up_bay", 1) == {1: (1.0, 1.0)}
+    # upstream lane 0 leads into the right-turn lane: its 1 - 0.18 / 0.5 = 64 % through vehicles
+    # merge into through lane 1
+    assert ap.weights("up", 0) == {1: (pytest.approx(0.64), pytest.approx(0.64))}
+    # upstream lane 1 feeds both through lanes equally
+    assert ap.weights("up", 1) == {1: (0.5, 0.5), 2: (0.5, 0.5)}
+    # a J1-like approach: lane 0 shared through-right, lane 1 through, lane 2 left (5 % left)
+    from iptm.eco.lanes import Approach
+    j1 = Approach(signal="B", pos_m=0.0, bay_edge="b", up_edge="u", feeds={0: (0,), 1: (1, 2)},
+                  dirs={0: frozenset("sr"), 1: frozenset("s"), 2: frozenset("l")}, f_left=0.05, f_right=0.10)
+    # a shared lane's right turners stand in its queue but do not reach the next signal
+    assert j1.weights("b", 0) == {0: (1.0, pytest.approx(0.8))}
+    assert j1.weights("u", 1) == {1: (pytest.approx(0.9), pytest.approx(0.9))}
+
+
+def test_queue_across_edges_with_different_lane_counts():
+    """Issue 18: the queue was filtered by lane index on every edge alike. The ego in upstream
+    lane 0 of a Barton-like approach goes through in bay lane 1; five right turners stand in bay
+    lane 0 (the same index): they are not in its queue, two through vehicles in bay lane 1 are."""
+    ap = _barton_like()
+    edges = ["up_bay"] * 7 + ["up"]
+    lanes = [0] * 5 + [1, 1] + [0]
+    pos = [396.25 - 7.5 * k for k in range(5)] + [396.25, 388.75, 200.0]
+    snap = Snapshot.build(10.0, [f"r{k}" for k in range(5)] + ["t0", "t1", "ego"], pos, [0.0] * 7 + [10.0], lanes)
+    w = [ap.weights(e, ln).get(1, (0.0, 0.0)) for e, ln in zip(edges, lanes)]
+    lw = [(np.array([q for q, _ in w]), np.array([c for _, c in w]))]
+    (s, wins), = intersection_windows([SIG], snap, 200.0, 0, 200.0, PRM, "yellow_onset", 1.0, 1.0, 13.9,
+                                      ego_id="ego", lane_weights=lw)
+    # two queued through vehicles cross at 44, 46: the window opens at 48
+    assert wins[0][0] == pytest.approx(48.0)
+    # by lane index (the old filter) the five right turners count: 44..52, window at 54
+    (s, old), = intersection_windows([SIG], snap, 200.0, 0, 200.0, PRM, "yellow_onset", 1.0, 1.0, 13.9,
+                                     ego_id="ego")
+    assert old[0][0] == pytest.approx(54.0)
+
+
+def test_turners_are_not_carried_to_the_next_signal():
+    """Issue 18: vehicles that turn at a signal were carried into the ego's queue at the next.
+    Five vehicles stand in a shared through-right lane whose carry weight is 0 (they all turn):
+    they delay the window at A, not at B."""
+    sig_b = SignalTiming("B", 1200.0, 100.0, 30.0, 40.0, 55.0, 5.0)
+    snap = Snapshot.build(10.0, list("abcde"), 400.0 - 3.75 - 7.5 * np.arange(5), np.zeros(5), np.zeros(5))
+    ones, zeros = np.ones(5), np.zeros(5)
+    lw = [(ones, zeros), (zeros, zeros)]
+    (_, wa), (_, wb) = intersection_windows([SIG, sig_b], snap, 0.0, 0, 200.0, PRM, "yellow_onset", 1.0, 1.0,
+                                            13.9, lane_weights=lw)
+    assert wa[0] == (54.0, 94.0)
+    assert (71.0, 124.0) in wb                  # B's green [70, 125): onset + margin, nobody ahead there
+    # carried (the old rule): they reach B at 44..52 + 800 / 13.9 and the window opens after them
+    (_, _), (_, wb_old) = intersection_windows([SIG, sig_b], snap, 0.0, 0, 200.0, PRM, "yellow_onset", 1.0,
+                                               1.0, 13.9, lane_weights=[(ones, ones), (zeros, zeros)])
+    assert (pytest.approx(52.0 + 800.0 / 13.9 + 2.0), 124.0) in wb_old

@@ -121,14 +121,62 @@ def test_glosa_run_equips_the_eco_vehicles(setup):
 
 
 def test_eco_vehicles_follow_their_plans(setup, eco_run):
-    """Issue 11: with leader-aware plans SUMO's car following (safe speed on) rarely holds an eco
-    vehicle below its command: under 5 % of steps for every eco vehicle, 0 collisions."""
-    from iptm.eco.following import following_stats
+    """Leader-aware plans that IDM lets the vehicle drive: SUMO holds the command off the plan
+    (either direction, more than follow_tol) in under 5 % of every eco vehicle's steps, 0
+    collisions; every eco vehicle is observed with its leader and signal."""
+    from iptm.eco.following import vehicle_stats
 
     cfg, tc, eco, d, signals = setup
-    log = eco_run.following
-    assert len(log) > 100 and log["has_leader"].any()
+    obs = eco_run.observations
+    assert len(obs) > 100 and (obs["leader_id"].fillna("") != "").any()
+    assert set(obs["veh_id"]) == set(eco_run.summary["eco_ids"])
     assert eco_run.summary["n_collisions"] == 0
-    for vid, g in log.groupby("veh_id"):
-        st = following_stats(g, tc.car_following.accel_mps2, eco.metrics.follow_tol_mps)
-        assert st["held_below_share"] < 0.05, (vid, st)
+    for vid, g in obs.groupby("veh_id"):
+        st = vehicle_stats(g, tc.car_following, eco.metrics)
+        assert st["off_plan_share"] < 0.05, (vid, st)
+
+
+def test_eco_vehicles_reach_the_stop_lines_in_through_lanes(setup, eco_run):
+    """Lane choice by route: near every stop line an eco vehicle is in a lane with a through
+    connection (never in a turn bay; the old overtaking request sent left-lane vehicles right,
+    into Barton's and Traverwood's right-turn-only lanes)."""
+    import sumolib
+
+    cfg, tc, eco, d, signals = setup
+    net = sumolib.net.readNet(str(d / "net" / "corridor.net.xml"))
+    route = signals["route_edges"]
+    thr = {}
+    for i, e in enumerate(route[:-1]):
+        thr[e] = {ln.getIndex() for ln in net.getEdge(e).getLanes()
+                  if any(c.getTo().getID() == route[i + 1] for c in ln.getOutgoing())}
+    obs = eco_run.observations
+    near = obs[obs["edge"].isin([e for e in route if e.endswith("_bay")]) & (obs["stop_dist_m"] < 15.0)]
+    assert len(near) > 0
+    bad = near[[int(ln) not in thr[str(e)] for e, ln in zip(near["edge"], near["lane"])]]
+    assert bad.empty, bad[["veh_id", "t_s", "edge", "lane"]]
+
+
+@pytest.mark.parametrize("gamma", [1.0, 5.0])
+def test_no_schema_value_of_follow_gap_factor_gridlocks_the_corridor(setup, normal_run, gamma):
+    """Issue 18: follow_gap_factor = 1 (the schema's lower bound) held every eco vehicle at rest
+    behind its leader and no trip ended. At both bounds every eco trip ends without a collision;
+    at the lower bound (IDM's own desired gap) none later than its normal-driving self by a signal
+    cycle, at the upper (five times that gap, by choice a vehicle that hangs back) none taking
+    twice as long."""
+    from iptm.config import validate_group
+
+    cfg, tc, eco, d, signals = setup
+    e2 = validate_group("eco", {**eco.model_dump(), "planner": {**eco.planner.model_dump(),
+                                                                "follow_gap_factor": gamma}})
+    r = run_mode(tc, d / "net", signals, e2, "eco")
+    ids = sorted(r.summary["eco_ids"])
+    vp = validate_group("vehicle", cfg["vehicle"])
+    m = eco.metrics
+    te = trip_metrics(r.trajectories, vp, signals["route_length_m"], m.stop_speed_mps, m.stop_release_mps, ids)
+    tn = trip_metrics(normal_run.trajectories, vp, signals["route_length_m"], m.stop_speed_mps,
+                      m.stop_release_mps, ids)
+    assert te["complete"].all() and r.summary["n_collisions"] == 0
+    late = te["travel_time_s"].to_numpy() - tn["travel_time_s"].to_numpy()
+    if gamma == 1.0:
+        assert late.max() < signals["cycle_s"]
+    assert (te["travel_time_s"].to_numpy() / tn["travel_time_s"].to_numpy()).max() < 2.0

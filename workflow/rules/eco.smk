@@ -10,7 +10,8 @@ ECO_MODES = ["normal", "glosa", "eco"]
 ECO_RUN = {m: {"trajectories": f"{RES}/eco/compare/{m}/trajectories.parquet",
                "summary": f"{RES}/eco/compare/{m}/summary.json",
                "queue_est": f"{RES}/eco/compare/{m}/queue_est.parquet",
-               "queue_xml": f"{RES}/eco/compare/{m}/queue_output.xml"} for m in ECO_MODES}
+               "queue_xml": f"{RES}/eco/compare/{m}/queue_output.xml",
+               "observations": f"{RES}/eco/compare/{m}/observations.parquet"} for m in ECO_MODES}
 ECO_RUN["eco"]["trajectories"] = f"{RES}/traffic/trajectories.parquet"
 ECO_RUN["eco"]["summary"] = f"{RES}/traffic/sim_summary.json"
 
@@ -27,6 +28,7 @@ rule eco_compare_run:
         summary=f"{RES}/eco/compare/{{mode}}/summary.json",
         queue_est=f"{RES}/eco/compare/{{mode}}/queue_est.parquet",
         queue_xml=f"{RES}/eco/compare/{{mode}}/queue_output.xml",  # read by eco_table: not temp()
+        observations=f"{RES}/eco/compare/{{mode}}/observations.parquet",
     wildcard_constraints:
         mode="normal|glosa",
     params:
@@ -73,13 +75,17 @@ rule eco_ego:
 
 
 rule eco_table:
-    """RES/tables/eco_comparison.csv (+ queue-estimator error table)."""
+    """RES/tables/eco_comparison.csv and its figure: no planning / GLOSA / ours for the eco-tagged
+    fleet and the egos (travel time, stops, traction, rule-based fuel, cut-ins); queue-estimator
+    error table."""
     input:
         trajectories=[ECO_RUN[m]["trajectories"] for m in ECO_MODES],
         summaries=[ECO_RUN[m]["summary"] for m in ECO_MODES],
         queue_est=[ECO_RUN[m]["queue_est"] for m in ECO_MODES],
         queue_xml=[ECO_RUN[m]["queue_xml"] for m in ECO_MODES],
+        observations=[ECO_RUN[m]["observations"] for m in ECO_MODES],
         ego=[f"{RES}/ego/{b}/ego.json" for b in ECO_REP],
+        ego_summary=[f"{RES}/eco/ego/{b}/summary.json" for b in ECO_REP],
         trip_normal=[f"{RES}/ego/{b}/trip_normal.parquet" for b in ECO_REP],
         trip_eco=[f"{RES}/ego/{b}/trip_eco.parquet" for b in ECO_REP],
         signals=rules.traffic_network.output.signals,
@@ -88,8 +94,11 @@ rule eco_table:
         csv=f"{RES}/tables/eco_comparison.csv",
         queue_csv=f"{RES}/tables/eco_queue_error.csv",
         json=f"{RES}/eco/comparison.json",
+        png=f"{RES}/figures/eco_comparison.png",
+        pdf=f"{RES}/figures/eco_comparison.pdf",
     params:
-        vehicle=CFG["vehicle"],
+        plant=slices("vehicle", "conditions", "constraints", "plant", "baseline"),
+        traffic=CFG["traffic"],
         eco=CFG["eco"],
         modes=ECO_MODES,
         bins=ECO_BINS,
@@ -105,18 +114,25 @@ rule eco_table:
 
 
 rule eco_figures:
-    """Time-space diagram: normal vs eco trips of each ego with red/green bars per signal."""
+    """Time-space diagrams with red/green bars per signal: normal vs eco trips of each ego, and of
+    six eco-tagged vehicles of the base run against their normal-driving selves."""
     input:
         signals=rules.traffic_network.output.signals,
         ego=[f"{RES}/ego/{b}/ego.json" for b in ECO_REP],
         trip_normal=[f"{RES}/ego/{b}/trip_normal.parquet" for b in ECO_REP],
         trip_eco=[f"{RES}/ego/{b}/trip_eco.parquet" for b in ECO_REP],
+        traj_eco=ECO_RUN["eco"]["trajectories"],
+        traj_normal=ECO_RUN["normal"]["trajectories"],
+        following=f"{RES}/tables/eco_following.csv",
         code=script_code("../scripts/eco_figures.py"),
     output:
         png=f"{RES}/figures/eco_time_space.png",
         pdf=f"{RES}/figures/eco_time_space.pdf",
+        fleet_png=f"{RES}/figures/eco_time_space_fleet.png",
+        fleet_pdf=f"{RES}/figures/eco_time_space_fleet.pdf",
     params:
         bins=ECO_BINS,
+        n_fleet=6,
     log:
         f"{RES}/logs/eco_figures.log",
     benchmark:

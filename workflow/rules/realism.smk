@@ -37,12 +37,16 @@ rule traffic_realism:
 
 
 rule eco_following:
-    """Held-below-command share, plan error 5 / 20 s ahead, smoothness vs normal driving per eco
-    vehicle; the egos' MPC eco-preview error."""
+    """Per eco vehicle and for the fleet: off-plan shares (both directions), plan error 5 / 10 /
+    20 s ahead, travel time, stops, traction, slow time, cut-ins against its normal-driving self;
+    the egos (with the MPC's eco-preview error); the leader predictor's error."""
     input:
-        following=rules.traffic_simulate.output.following,
+        observations=rules.traffic_simulate.output.observations,
+        leader=rules.traffic_simulate.output.leader,
+        obs_normal=f"{RES}/eco/compare/normal/observations.parquet",
         traj_eco=rules.traffic_simulate.output.trajectories,
         traj_normal=f"{RES}/eco/compare/normal/trajectories.parquet",
+        signals=rules.traffic_network.output.signals,
         ego=[f"{RES}/ego/{t}/ego.json" for t in ECO_REP],
         ego_summary=[f"{RES}/eco/ego/{t}/summary.json" for t in ECO_REP],
         plans=[f"{RES}/ego/{t}/eco_plans.parquet" for t in ECO_REP],
@@ -52,9 +56,11 @@ rule eco_following:
     output:
         csv=f"{RES}/tables/eco_following.csv",
         ego_csv=f"{RES}/tables/eco_following_egos.csv",
+        leader_csv=f"{RES}/tables/eco_leader_error.csv",
     params:
         traffic=CFG["traffic"],
         eco=CFG["eco"],
+        vehicle=CFG["vehicle"],
         bins=ECO_BINS,
     log:
         f"{RES}/logs/eco_following.log",

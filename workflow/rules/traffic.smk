@@ -42,7 +42,8 @@ rule traffic_simulate:
         summary=f"{RES}/traffic/sim_summary.json",
         queue_est=f"{RES}/eco/compare/eco/queue_est.parquet",
         queue_xml=f"{RES}/eco/compare/eco/queue_output.xml",  # read by eco_table: not temp()
-        following=f"{RES}/eco/compare/eco/following.parquet",
+        observations=f"{RES}/eco/compare/eco/observations.parquet",
+        leader=f"{RES}/eco/compare/eco/leader_checks.parquet",
     params:
         traffic=CFG["traffic"],
         eco=CFG["eco"],

@@ -11,4 +11,4 @@ sm = snakemake  # noqa: F821
 setup_logging(sm)
 compare_run(sm.params.traffic, sm.params.eco, sm.wildcards.mode, sm.input.network, sm.input.signals,
             sm.output.trajectories, sm.output.summary, sm.output.queue_est, sm.output.queue_xml,
-            sumo_log=sm.log.sumo)
+            sumo_log=sm.log.sumo, out_observations=sm.output.observations)

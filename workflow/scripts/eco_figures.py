@@ -1,4 +1,5 @@
-"""Rule eco_figures: time-space diagram of normal vs eco ego trips with the signal phases."""
+"""Rule eco_figures: time-space diagrams with the signal phases: normal vs eco ego trips, and six
+eco-tagged vehicles of the base run against their normal-driving selves."""
 import json
 import sys
 from pathlib import Path
@@ -6,8 +7,9 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).parent))
 from _common import setup_logging  # noqa: E402
 
+from iptm.eco.stage import fleet_figure_vehicles  # noqa: E402
 from iptm.io import read_parquet  # noqa: E402
-from iptm.report.eco_figures import write_time_space  # noqa: E402
+from iptm.report.eco_figures import write_fleet_time_space, write_time_space  # noqa: E402
 
 sm = snakemake  # noqa: F821
 setup_logging(sm)
@@ -19,3 +21,5 @@ for i, b in enumerate(sm.params.bins):
                  "normal": read_parquet(sm.input.trip_normal[i], ["t_s", "pos_m", "v_mps"]),
                  "eco": read_parquet(sm.input.trip_eco[i], ["t_s", "pos_m", "v_mps"])})
 write_time_space(signals, egos, sm.output.png, sm.output.pdf)
+vehicles = fleet_figure_vehicles(sm.input.following, sm.input.traj_eco, sm.input.traj_normal, int(sm.params.n_fleet))
+write_fleet_time_space(signals, vehicles, sm.output.fleet_png, sm.output.fleet_pdf)

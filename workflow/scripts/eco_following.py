@@ -1,4 +1,5 @@
-"""Rule eco_following: how closely the eco vehicles drive their plans (issue 11)."""
+"""Rule eco_following: how the eco vehicles drive their plans and what it costs them (issue 18)."""
+import json
 import sys
 from pathlib import Path
 
@@ -12,5 +13,7 @@ setup_logging(sm)
 n = len(sm.params.bins)
 egos = [{"ego_json": sm.input.ego[i], "summary": sm.input.ego_summary[i], "plans": sm.input.plans[i],
          "trip_eco": sm.input.trip_eco[i], "trip_normal": sm.input.trip_normal[i]} for i in range(n)]
-following_report(sm.params.traffic, sm.params.eco, sm.input.following, sm.input.traj_eco,
-                 sm.input.traj_normal, egos, sm.output.csv, sm.output.ego_csv)
+route_length = float(json.loads(Path(sm.input.signals).read_text())["route_length_m"])
+following_report(sm.params.traffic, sm.params.eco, sm.params.vehicle, sm.input.observations,
+                 sm.input.obs_normal, sm.input.leader, sm.input.traj_eco, sm.input.traj_normal,
+                 route_length, egos, sm.output.csv, sm.output.ego_csv, sm.output.leader_csv)

@@ -1,5 +1,6 @@
-"""Rule eco_table: stops / travel time / traction energy for no planning, GLOSA and ours, the egos
-normal vs eco, and the queue estimator's error against SUMO's --queue-output."""
+"""Rule eco_table: no planning / GLOSA / ours for the eco-tagged fleet and the egos (travel time,
+stops, traction, rule-based fuel, cut-ins), its figure, and the queue estimator's error against
+SUMO's --queue-output."""
 import json
 import sys
 from pathlib import Path
@@ -13,10 +14,12 @@ sm = snakemake  # noqa: F821
 setup_logging(sm)
 modes = list(sm.params.modes)
 runs = {m: {"trajectories": sm.input.trajectories[i], "summary": sm.input.summaries[i],
-            "queue_est": sm.input.queue_est[i], "queue_xml": sm.input.queue_xml[i]}
+            "queue_est": sm.input.queue_est[i], "queue_xml": sm.input.queue_xml[i],
+            "observations": sm.input.observations[i]}
         for i, m in enumerate(modes)}
 egos = [{"ego_json": sm.input.ego[i], "trip_normal": sm.input.trip_normal[i],
-         "trip_eco": sm.input.trip_eco[i]} for i in range(len(sm.params.bins))]
+         "trip_eco": sm.input.trip_eco[i], "summary": sm.input.ego_summary[i]}
+        for i in range(len(sm.params.bins))]
 route_length = float(json.loads(Path(sm.input.signals).read_text())["route_length_m"])
-comparison_tables(sm.params.vehicle, sm.params.eco, runs, egos, route_length, sm.output.csv,
-                  sm.output.queue_csv, sm.output.json)
+comparison_tables(sm.params.plant, sm.params.traffic, sm.params.eco, runs, egos, route_length,
+                  sm.output.csv, sm.output.queue_csv, sm.output.json, sm.output.png, sm.output.pdf)

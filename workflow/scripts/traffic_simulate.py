@@ -11,4 +11,5 @@ sm = snakemake  # noqa: F821
 setup_logging(sm)
 compare_run(sm.params.traffic, sm.params.eco, "eco", sm.input.network, sm.input.signals,
             sm.output.trajectories, sm.output.summary, sm.output.queue_est, sm.output.queue_xml,
-            sumo_log=sm.log.sumo, out_following=sm.output.following)
+            sumo_log=sm.log.sumo, out_observations=sm.output.observations,
+            out_leader=sm.output.leader)

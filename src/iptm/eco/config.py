@@ -20,6 +20,8 @@ class QueueModel(Strict):
     bsm_range_m: float = Field(gt=0, le=2000)
     delay_tol_s: float = Field(ge=0, le=10)
     accel_mps2: float = Field(gt=0, le=5)
+    yellow_pass_s: float = Field(ge=0, le=10, description=(
+        "a discharging vehicle still crosses this long after yellow onset (it cannot stop)"))
 
 
 class GreenWindow(Strict):
@@ -29,16 +31,16 @@ class GreenWindow(Strict):
 
 
 class Planner(Strict):
-    dt_s: float = Field(gt=0, le=5)
+    dt_s: float = Field(ge=0.5, le=5, description="fine grid step (the 1 s preview is interpolated)")
     fine_s: float = Field(ge=0, le=600)
-    coarse_dt_s: float = Field(gt=0, le=30)
+    coarse_dt_s: float = Field(ge=1, le=30)
     horizon_s: float = Field(gt=0, le=600)
     h_max: int = Field(ge=20, le=600)
     max_intersections: int = Field(ge=1, le=20)
-    a_max_mps2: float = Field(gt=0, le=5)
-    a_min_mps2: float = Field(lt=0, ge=-9)
-    v_max_mps: float = Field(gt=0, le=60)
-    w_speed: float = Field(ge=0)
+    a_max_mps2: float = Field(ge=0.5, le=5)
+    a_min_mps2: float = Field(le=-0.5, ge=-9)
+    v_max_mps: float = Field(ge=5, le=60)
+    w_speed: float = Field(gt=0, description="> 0: without a pull to the allowed speed a plan has no reason to move")
     w_jerk: float = Field(ge=0)
     w_slack: float = Field(gt=0)
     stop_gap_m: float = Field(ge=0, le=50)
@@ -47,10 +49,15 @@ class Planner(Strict):
     solver: Literal["qpoases", "osqp", "qrqp", "highs", "daqp", "proxqp"]
     leader_aware: bool
     lead_horizon_s: float = Field(ge=1, le=120)
-    lead_accel_horizon_s: float = Field(ge=0, le=10)
     follow_gap_factor: float = Field(ge=1, le=5)
     w_lead_slack: float = Field(gt=0)
     idm_accel_bound: bool
+    idm_interaction_min: float = Field(ge=0, le=1, description=(
+        "IDM's interaction term (s*/s)^2 is bounded where it exceeds this"))
+    stop_decel_mps2: float = Field(ge=0.5, le=5, description="deceleration of a planned stop")
+    w_follow: float = Field(ge=0, description="pull towards IDM's equilibrium gap behind a moving leader [1/(m^2 s)]")
+    follow_v_min_mps: float = Field(ge=0, le=30, description="a leader slower than this exerts no pull")
+    follow_target_factor: float = Field(ge=1, le=5, description="the pull's target gap: this x IDM's equilibrium gap")
 
     @model_validator(mode="after")
     def _horizon(self):
@@ -67,7 +74,20 @@ class Control(Strict):
     background: Literal["normal", "eco"]
     v2i_range_m: float = Field(gt=0, le=5000)
     leader_range_m: float = Field(gt=0, le=1000)
-    overtake_speed_gain_mps: float = Field(ge=0, le=20, description="0 disables lane-change requests")
+    overtake_speed_gain_mps: float = Field(ge=0, le=20, description="0 disables overtaking requests")
+    lane_choice: bool
+    lane_gain_s: float = Field(ge=0, le=60, description="crossing-time gain that justifies a lane change")
+    lane_change_duration_s: float = Field(gt=0, le=60)
+
+
+class Leader(Strict):
+    """The IDM platoon predictor of the vehicles ahead (iptm.eco.idm)."""
+    platoon_size: int = Field(ge=1, le=30)
+    idm_stepping_s: float = Field(gt=0, le=1)
+    check_period_s: float = Field(ge=0, le=600, description="0: no leader-forecast check")
+    stop_offset_m: float = Field(ge=0, le=10, description="the first vehicle at a red stands this short of the line")
+    v0_min_frac: float = Field(gt=0, lt=1, description=(
+        "desired-speed evidence only from speeds above this fraction of the limit"))
 
 
 class Glosa(Strict):
@@ -83,6 +103,10 @@ class Metrics(Strict):
     validation_period_s: float = Field(gt=0, le=600)
     validation_horizon_s: float = Field(ge=0, le=120)
     follow_tol_mps: float = Field(gt=0, le=2)
+    slow_speed_mps: float = Field(gt=0, le=20, description="'slow' below this speed")
+    queued_gap_m: float = Field(ge=0, le=100, description=(
+        "a slow vehicle is queued when its leader is this close beyond its IDM desired gap and slow too"))
+    cutin_gap_m: float = Field(gt=0, le=1000, description="a first leader appearing closer than this cut in")
 
     @model_validator(mode="after")
     def _hyst(self):
@@ -97,5 +121,6 @@ class EcoConfig(Strict):
     window: GreenWindow
     planner: Planner
     control: Control
+    leader: Leader
     glosa: Glosa
     metrics: Metrics

@@ -43,7 +43,8 @@ class RunResult:
     summary: dict[str, Any]
     plans: pd.DataFrame | None
     queue_est: pd.DataFrame | None
-    following: pd.DataFrame | None = None
+    observations: pd.DataFrame | None = None     # per observed (eco-tagged) vehicle and step
+    leader_checks: pd.DataFrame | None = None    # leader forecasts beside what the leaders did
 
 
 def run_mode(traffic_cfg: Any, net_dir: Path | str, signals: dict[str, Any], eco: EcoConfig,
@@ -59,18 +60,17 @@ def run_mode(traffic_cfg: Any, net_dir: Path | str, signals: dict[str, Any], eco
     switch = frozenset(switch_to_eco)
     extra: list[str] = []
     hooks = []
-    hook = None
     if mode == "glosa":
         if switch:
             raise ValueError("switch_to_eco is meaningless in a GLOSA run (GLOSA equips by id)")
         extra += glosa_args(eco, load_demand_info(net_dir)["eco_ids"])
     elif mode == "normal" and (switch or tuple(record_ids)):
         raise ValueError("mode 'normal' drives nobody eco: switch_to_eco/record_ids must be empty")
-    if mode == "eco" or queue_output is not None:
-        # in normal / GLOSA runs the hook drives nobody and only logs queue estimates
-        hook = EcoDrivingHook(eco, record_ids=record_ids, validate_queues=queue_output is not None,
-                              control=control if mode == "eco" else "none")
-        hooks.append(hook)
+    # in normal / GLOSA runs the hook drives nobody: it observes the eco-tagged vehicles and logs
+    # queue estimates
+    hook = EcoDrivingHook(eco, record_ids=record_ids, validate_queues=queue_output is not None,
+                          control=control if mode == "eco" else "none")
+    hooks.append(hook)
     if queue_output is not None:
         extra += ["--queue-output", str(queue_output),
                   "--queue-output.period", f"{eco.metrics.validation_period_s}"]
@@ -80,12 +80,11 @@ def run_mode(traffic_cfg: Any, net_dir: Path | str, signals: dict[str, Any], eco
                          extra_args=extra, stop_after=stop_after)
     summary = dict(out.summary)
     summary.update({"mode": mode, "wall_total_s": round(time.perf_counter() - wall0, 3)})
-    if hook is not None:
-        summary.update({f"eco_{k}": v for k, v in hook.stats().items()})
+    summary.update({f"eco_{k}": v for k, v in hook.stats().items()})
     return RunResult(out.trajectories, summary,
-                     hook.plan_table() if (hook is not None and mode == "eco") else None,
-                     hook.queue_estimates() if (hook is not None and queue_output is not None) else None,
-                     hook.following_log() if (hook is not None and mode == "eco") else None)
+                     hook.plan_table() if mode == "eco" else None,
+                     hook.queue_estimates() if queue_output is not None else None,
+                     hook.observations(), hook.leader_checks() if mode == "eco" else None)
 
 
 def ego_trip(traj: pd.DataFrame, veh_id: str) -> pd.DataFrame:
@@ -117,11 +116,14 @@ def run_ego(traffic_cfg: Any, net_dir: Path | str, signals: dict[str, Any], eco:
                            "normal run: the counterfactual is not the same trip")
     trip = ego_trip(res.trajectories, veh_id)
     plans = ego_plans(res.plans, veh_id, dep)
-    from iptm.eco.following import following_stats
+    from iptm.eco.following import count_cutins, slow_not_queued, vehicle_stats
     summary = dict(res.summary)
-    summary["ego_following"] = following_stats(res.following[res.following["veh_id"] == veh_id],
-                                               traffic_cfg.car_following.accel_mps2,
-                                               eco.metrics.follow_tol_mps)
+    obs = res.observations[res.observations["veh_id"] == veh_id]
+    m = eco.metrics
+    summary["ego_following"] = {**vehicle_stats(obs, traffic_cfg.car_following, m),
+                                "cutins": count_cutins(obs, m.cutin_gap_m),
+                                "slow_not_queued_s": slow_not_queued(obs, traffic_cfg.car_following,
+                                                                     m.slow_speed_mps, m.queued_gap_m)}
     return trip, plans, summary
 
 

@@ -1,41 +1,52 @@
-"""Eco-trajectory planner: a speed profile that crosses each signal ahead inside a green window.
+"""Eco-trajectory planner: a speed profile that crosses each signal ahead inside a green window,
+behind the predicted vehicle ahead, and that SUMO's car-following model will let the vehicle drive.
 
 Formulation (a convex QP on a time grid, solved with a CasADi conic solver):
 
 * decision: speeds ``v_0..v_N`` on a time grid ``t0 + tau_k`` (``v_0`` = current speed): steps of
   ``dt_s`` over the first ``fine_s`` seconds (the short-range preview), then ``coarse_dt_s`` to the
-  horizon (fewer variables, same plan shape); constant acceleration within a step, so position
-  is exactly ``x(t0 + tau_k + s) = x_k + v_k s + (v_{k+1} - v_k) s^2 / (2 h_k)``, linear in the
-  speeds;
+  horizon; constant acceleration within a step, so position is exactly
+  ``x(t0 + tau_k + s) = x_k + v_k s + (v_{k+1} - v_k) s^2 / (2 h_k)``, linear in the speeds;
 * cost: ``sum a_k^2 h_k + w_jerk sum jerk^2 h + w_speed sum (v_k - v_des,k)^2 h``: integrated
   squared acceleration (the energy proxy of the eco-driving literature) with a pull to the
-  desired speed (the speed limit; 0 while a planned stop waits for green) so that the plan does
-  not dawdle, plus a little jerk for comfort;
+  desired speed (the vehicle's allowed speed; 0 while a planned stop waits for green), plus a
+  little jerk for comfort;
 * bounds: ``0 <= v <= v_max``, ``a_min <= a <= a_max`` (comfort, config);
-* a green window ``[lo, hi]`` at a stop line ``X``: ``x(lo) <= X - gap`` (not across before it
-  opens) and ``x(hi) >= X`` (across before it closes). Because speed is never negative these two
-  linear constraints are exactly "the crossing time lies in the window". If no window of a
-  signal is reachable within the horizon, or the next signal's window needs an average speed below
-  ``v_crawl_min_mps`` (crawling up to a red), the plan is a smooth stop: ``x(t_stop) <= X - gap``
-  with ``t_stop`` the time of a uniform deceleration to the line, and still ``x(lo) <= X - gap``.
+* green window ``[lo, hi]`` at a stop line ``X`` (:mod:`iptm.eco.queue`: ``lo`` is when the
+  queue ahead has discharged): ``x(lo) <= X - gap`` (not across before it opens) and
+  ``x(hi) >= X`` (across before it closes); because speed is never negative these two linear
+  constraints are exactly "the crossing time lies in the window". The pull to the allowed speed
+  makes the plan cross as early in the window as the queue lets it, at the highest speed that
+  still keeps behind ``lo``: it glides only as much as the window needs;
+* planned stop, when no window is reachable within the horizon or the first one needs a mean
+  approach speed below ``v_crawl_min_mps`` (a crawl towards a red): the vehicle drives on
+  normally and stops at the line, braking at ``stop_decel_mps2``; the desired speed is 0 from
+  the earliest such stop (accelerate to the allowed speed, cruise, brake: a closed form from the
+  present state, so it never moves later as the vehicle slows: no creep) until the window opens.
   Window constraints carry penalized slacks (L1 + L2, exact for a large weight), so the QP is
   always feasible; a window whose slack stays above tolerance is replaced by the next one.
 
-Leader awareness (issue 11): the simulator's car-following model (SUMO's IDM, safe-speed check on)
-caps the commanded speed whenever the plan gets closer to the vehicle ahead than IDM wants, or
-accelerates harder than IDM's free-road term allows near the desired speed. Two linear additions
-keep the plan inside what IDM will let the vehicle do:
+Leader awareness: the simulator's IDM (SUMO, safe-speed check on) caps the commanded speed at its
+own next speed. Two additions keep the plan inside what IDM will let the vehicle do, given the
+predicted trajectory of the vehicle ahead (:class:`LeadForecast`, from the IDM platoon predictor
+:func:`iptm.eco.idm.predict_platoon`):
 
-* time-gap constraint: with the leader's trajectory predicted from its V2V data (BSM position,
-  speed, acceleration: constant acceleration for ``lead_accel_horizon_s``, then constant speed,
-  never negative), ``x(tau_k) + gamma (s0 + T v_k) <= x_lead(tau_k)`` (bumper to bumper) on the
-  1 s grid up to ``lead_horizon_s``, with ``s0, T`` the IDM minimum gap and headway and ``gamma =
-  follow_gap_factor``; one shared penalized slack keeps it feasible when the current gap is
-  already short;
-* IDM-consistent acceleration: ``a_k <= a_idm (1 - (v_k / v0)^delta - c_int)`` on the fine grid,
-  ``c_int = 1 / gamma^2`` behind a leader (IDM's interaction term at a gap of ``gamma`` times its
-  desired gap) and 0 on a free road; the right side is concave in ``v_k``, so its piecewise-linear
-  interpolant at a few speeds (below it) is the minimum of its pieces: one linear row per piece.
+* gap: ``x(tau_k) + gamma (s0 + T v_k) <= x_rear,lead(tau_k)`` on the 1 s grid up to
+  ``lead_horizon_s`` (``gamma = follow_gap_factor`` >= 1: IDM's desired gap at gamma = 1); one
+  shared penalized slack keeps it feasible when the present gap is already short;
+* following: behind a leader predicted to move (faster than ``follow_v_min_mps``), a quadratic
+  pull ``w_follow sum (gap_k - c s_eq(v_lead,k))^2`` towards ``c = follow_target_factor`` times
+  IDM's equilibrium gap at the leader's speed, ``s_eq = (s0 + T v) / sqrt(1 - (v / v0)^delta)``:
+  the plan does not hang back (a slack gap is filled by vehicles cutting in and costs its place at
+  the next signal); a standing leader (a queue ahead) exerts no pull, so the plan may still glide
+  towards it;
+* IDM acceleration: ``a_k <= a_idm (1 - (v_k / v0)^delta) - a_idm (s*_k / s_k)^2`` on the fine
+  grid: the free-road term is concave in ``v_k``, so its piecewise-linear interpolant at a few
+  speeds (below it) is the minimum of its pieces, one linear row per piece; the interaction term
+  ``(s* / s)^2`` at the planned gap ``s_k`` and speed difference to the predicted leader is
+  linearised around the plan itself (the QP is solved once without it, then again with it where
+  it matters, ``(s*/s)^2 > idm_interaction_min``), so a plan far behind its leader is not held
+  back and one close behind it accelerates only as IDM would.
 
 The window choice starts, per signal, from the first window that closes after the earliest
 possible arrival (full comfort acceleration to v_max, closed form), and moves to later windows
@@ -50,7 +61,11 @@ from typing import Sequence
 import casadi as ca
 import numpy as np
 
+from iptm.eco.idm import IdmParams
 from iptm.eco.queue import SignalTiming
+
+__all__ = ["IdmParams", "LeadForecast", "Plan", "PlannerParams", "SpeedPlanner", "earliest_arrival_s",
+           "earliest_stop_s", "time_grid"]
 
 
 @dataclass(frozen=True)
@@ -72,11 +87,15 @@ class PlannerParams:
     max_window_tries: int
     solver: str
     leader_aware: bool = False
-    lead_horizon_s: float = 20.0
-    lead_accel_horizon_s: float = 2.0
-    follow_gap_factor: float = 2.0
+    lead_horizon_s: float = 30.0
+    follow_gap_factor: float = 1.0
     w_lead_slack: float = 1000.0
     idm_accel_bound: bool = False
+    idm_interaction_min: float = 0.02
+    stop_decel_mps2: float = 1.5
+    w_follow: float = 0.0
+    follow_v_min_mps: float = 5.0
+    follow_target_factor: float = 1.0
 
     @classmethod
     def from_config(cls, p) -> "PlannerParams":
@@ -85,45 +104,26 @@ class PlannerParams:
 
 
 @dataclass(frozen=True)
-class IdmParams:
-    """The car-following model the plan has to stay compatible with (conf/traffic car_following)."""
-    accel_mps2: float
-    delta: float
-    tau_s: float
-    min_gap_m: float
+class LeadForecast:
+    """Predicted vehicle ahead: its rear bumper ``x_rear_m[k]`` (route position) and speed
+    ``v_mps[k]`` at ``t0 + k dt_s``, k = 0..K; held at its last speed beyond."""
+    x_rear_m: np.ndarray
+    v_mps: np.ndarray
+    dt_s: float = 1.0
 
+    @classmethod
+    def constant_speed(cls, x_rear_m: float, v_mps: float, horizon_s: float = 60.0) -> "LeadForecast":
+        k = np.arange(int(horizon_s) + 1, dtype=float)
+        return cls(x_rear_m + v_mps * k, np.full(k.size, float(v_mps)))
 
-@dataclass(frozen=True)
-class Leader:
-    """V2V state of the vehicle ahead: bumper-to-bumper gap, speed, acceleration. A leader
-    standing in a signal queue carries ``start_in_s``: when the discharge wave reaches it (SPM:
-    green onset + its distance to the stop line / discharge wave speed, from SPaT), after which it
-    accelerates at ``start_accel_mps2`` up to ``v_free_mps``."""
-    gap_m: float
-    v_mps: float
-    a_mps2: float
-    start_in_s: float | None = None
-    start_accel_mps2: float = 1.5
-    v_free_mps: float = 15.0
-
-    def displacement(self, s: np.ndarray, accel_horizon_s: float) -> np.ndarray:
-        """Predicted distance travelled in ``s`` seconds: a queued leader stands until
-        ``start_in_s`` and then accelerates to ``v_free_mps``; a moving one keeps its acceleration
-        for ``accel_horizon_s`` and then its speed (stopping at zero speed)."""
-        s = np.asarray(s, float)
-        if self.start_in_s is not None:
-            u = np.maximum(s - self.start_in_s, 0.0)
-            t_acc = self.v_free_mps / self.start_accel_mps2
-            ua = np.minimum(u, t_acc)
-            return 0.5 * self.start_accel_mps2 * ua * ua + self.v_free_mps * np.maximum(u - t_acc, 0.0)
-        a = self.a_mps2
-        ta = accel_horizon_s
-        if a < 0 and self.v_mps + a * ta < 0:
-            ta = self.v_mps / -a                          # stops before the accel horizon ends
-        t1 = np.minimum(s, ta)
-        x = self.v_mps * t1 + 0.5 * a * t1 * t1
-        v1 = max(self.v_mps + a * ta, 0.0)
-        return x + v1 * np.maximum(s - ta, 0.0)
+    def at(self, tau_s) -> tuple[np.ndarray, np.ndarray]:
+        tau = np.asarray(tau_s, float)
+        kk = np.arange(self.x_rear_m.size) * self.dt_s
+        x = np.interp(tau, kk, self.x_rear_m)
+        v = np.interp(tau, kk, self.v_mps)
+        beyond = tau > kk[-1]
+        x = np.where(beyond, self.x_rear_m[-1] + self.v_mps[-1] * (tau - kk[-1]), x)
+        return x, v
 
 
 IDM_BREAKS = (0.0, 0.5, 0.7, 0.85, 0.95, 1.0)   # fractions of v0 at which the IDM bound is interpolated
@@ -139,7 +139,8 @@ class Plan:
     slack_max_m: float
     status: str            # solver return status
     stops: bool            # the plan stops before a signal
-    n_solves: int = 1      # QP solves it took (window choices tried)
+    n_solves: int = 1      # QP solves it took (window choices tried, IDM linearisation)
+    lead_slack_m: float = 0.0
 
     def speed_at(self, t_s: float) -> float:
         return float(np.interp(t_s, self.t_s, self.v_mps))
@@ -186,6 +187,24 @@ def earliest_arrival_s(dist_m: float, v0_mps: float, v_max_mps: float, a_max_mps
     return (v_max_mps - v0_mps) / a_max_mps2 + (dist_m - d_acc) / v_max_mps
 
 
+def earliest_stop_s(dist_m: float, v0_mps: float, v_max_mps: float, a_max_mps2: float,
+                    b_mps2: float) -> float:
+    """Time to come to rest exactly ``dist_m`` ahead from ``v0``: accelerate at ``a_max`` (up to
+    ``v_max``), cruise, brake at ``b``; if even braking now needs more than ``b``, brake uniformly
+    (closed form). Finite for any ``v0 >= 0`` and ``dist_m > 0``: a stop plan never crawls."""
+    if dist_m <= 0:
+        return 0.0
+    v0 = max(v0_mps, 0.0)
+    if v0 * v0 / (2 * b_mps2) >= dist_m:
+        return 2.0 * dist_m / max(v0, 1e-9)
+    vp = math.sqrt((dist_m + v0 * v0 / (2 * a_max_mps2)) / (1 / (2 * a_max_mps2) + 1 / (2 * b_mps2)))
+    vp_c = max(min(vp, v_max_mps), v0)
+    d_acc = (vp_c**2 - v0**2) / (2 * a_max_mps2)
+    d_brk = vp_c**2 / (2 * b_mps2)
+    cruise = max(dist_m - d_acc - d_brk, 0.0) / max(vp_c, 1e-9)
+    return (vp_c - v0) / a_max_mps2 + cruise + vp_c / b_mps2
+
+
 class SpeedPlanner:
     """Builds the QP solver once (fixed shape) and plans from any state."""
 
@@ -201,15 +220,17 @@ class SpeedPlanner:
         n = self.n
         hk = np.diff(self.tau)
         self.h = hk
-        self.m = 2 * prm.max_intersections + 1      # window rows (and slacks); a stop uses 3
+        self.m = 2 * prm.max_intersections + 1      # window rows (and slacks)
         nv = n + 1
         # leader rows: fine-grid points 1..K_lead; IDM rows: fine steps x pieces
         self.k_lead = int(np.sum((self.tau > 1e-9) & (self.tau <= prm.lead_horizon_s + 1e-9))) if prm.leader_aware else 0  # noqa: E501
         n_fine = int(np.sum(self.tau[1:] <= prm.fine_s + 1e-9))
         self.k_idm = min(n_fine, n) if prm.idm_accel_bound else 0
         self.n_pieces = len(IDM_BREAKS) - 1
-        self.n_lead_slack = 1 if self.k_lead else 0
-        self.nx = nv + self.m + self.n_lead_slack
+        # slacks: windows (m), then one shared for the leader gap, one shared for the IDM rows
+        self.i_lead = nv + self.m if self.k_lead else None
+        self.i_idm = nv + self.m + (1 if self.k_lead else 0) if self.k_idm else None
+        self.nx = nv + self.m + (1 if self.k_lead else 0) + (1 if self.k_idm else 0)
         self.n_rows = n + self.m + self.k_lead + self.k_idm * self.n_pieces
         d1 = np.diff(np.eye(nv), axis=0)             # a_k h_k = v_{k+1} - v_k
         acc = d1 / hk[:, None]                       # a_k
@@ -225,8 +246,9 @@ class SpeedPlanner:
         h = np.zeros((self.nx, self.nx))
         h[:nv, :nv] = hv
         h[nv:nv + self.m, nv:nv + self.m] = 2.0 * prm.w_slack * np.eye(self.m)
-        if self.n_lead_slack:
-            h[-1, -1] = 2.0 * prm.w_lead_slack
+        for i in (self.i_lead, self.i_idm):
+            if i is not None:
+                h[i, i] = 2.0 * prm.w_lead_slack
         self._h = h
         # cumulative trapezoid: x_k = x0 + P[k] @ v
         p = np.zeros((nv, nv))
@@ -263,8 +285,24 @@ class SpeedPlanner:
         c[k + 1] += d * d / (2 * h)
         return c
 
+    def interaction(self, v: np.ndarray, gap: np.ndarray, v_lead: np.ndarray):
+        """IDM's interaction term ``a (s*/s)^2`` and its derivatives in v and s at bumper gap
+        ``gap`` behind a leader at ``v_lead``."""
+        idm = self.idm
+        two = 2.0 * math.sqrt(idm.accel_mps2 * idm.decel_mps2)
+        dyn = v * idm.tau_s + v * (v - v_lead) / two
+        pos = dyn > 0
+        s_star = idm.min_gap_m + np.where(pos, dyn, 0.0)
+        ds_dv = np.where(pos, idm.tau_s + (2 * v - v_lead) / two, 0.0)
+        s = np.maximum(gap, 0.5)
+        val = idm.accel_mps2 * (s_star / s) ** 2
+        d_v = 2 * idm.accel_mps2 * s_star / s ** 2 * ds_dv
+        d_s = -2 * idm.accel_mps2 * s_star ** 2 / s ** 3
+        return val, d_v, d_s
+
     def _solve(self, t0: float, x0: float, v0: float, v_max: float, cons: list,
-               v_des: np.ndarray, leader: "Leader | None" = None, v0_idm: float | None = None):
+               v_des: np.ndarray, lead: LeadForecast | None = None, v0_idm: float | None = None,
+               v_ref: np.ndarray | None = None):
         prm, n = self.prm, self.n
         nv = n + 1
         a = np.zeros((self.n_rows, self.nx))
@@ -272,33 +310,44 @@ class SpeedPlanner:
         lba = np.full(self.n_rows, -np.inf)
         uba = np.full(self.n_rows, np.inf)
         r0 = n + self.m
-        if self.k_lead and leader is not None:
+        if self.k_lead and lead is not None:
             g = prm.follow_gap_factor
             ks = np.arange(1, self.k_lead + 1)
-            xl = leader.gap_m + leader.displacement(self.tau[ks], prm.lead_accel_horizon_s)
+            xl, _ = lead.at(self.tau[ks])
             for j, k in enumerate(ks):
                 row = r0 + j
                 a[row, :nv] = self._p[k]
                 a[row, k] += g * self.idm.tau_s
-                a[row, -1] = -1.0
-                uba[row] = xl[j] - g * self.idm.min_gap_m
+                a[row, self.i_lead] = -1.0
+                uba[row] = xl[j] - x0 - g * self.idm.min_gap_m
         r0 += self.k_lead
         if self.k_idm:
             vref = max(float(v0_idm if v0_idm is not None else v_max), 0.1)
-            c_int = 1.0 / prm.follow_gap_factor ** 2 if leader is not None else 0.0
-            fb = np.array([self.idm.accel_mps2 * (1 - b ** self.idm.delta - c_int) for b in IDM_BREAKS])
+            fb = np.array([self.idm.accel_mps2 * (1 - b ** self.idm.delta) for b in IDM_BREAKS])
             vb = vref * np.asarray(IDM_BREAKS)
+            lin = None
+            if lead is not None and v_ref is not None:
+                x_ref = x0 + self._p @ v_ref
+                xl, vl = lead.at(self.tau)
+                val, d_v, d_s = self.interaction(v_ref, xl - x_ref, vl)
+                lin = (val, d_v, d_s, x_ref, xl)
             for k in range(self.k_idm):
                 hk = self.h[k]
+                use = lin is not None and lin[0][k] > prm.idm_interaction_min * self.idm.accel_mps2
                 for j in range(self.n_pieces):
                     slope = (fb[j + 1] - fb[j]) / (vb[j + 1] - vb[j])
-                    # (v_{k+1} - v_k) / h_k <= fb_j + slope (v_k - vb_j)
+                    # (v_{k+1} - v_k) / h_k <= fb_j + slope (v_k - vb_j) - I(v_k, s_k)
                     row = r0 + k * self.n_pieces + j
                     a[row, k + 1] = 1.0 / hk
                     a[row, k] = -1.0 / hk - slope
                     uba[row] = fb[j] - slope * vb[j]
-                    if k == 0:                         # v_0 is fixed: never infeasible
-                        uba[row] = max(uba[row], (v0 + prm.a_min_mps2 * hk - v0) / hk - slope * v0 + 1e-6)
+                    if use:
+                        val, d_v, d_s, x_ref, _ = (q[k] for q in lin)
+                        # I ~ val + d_v (v_k - vr_k) + d_s (s_k - s_ref), s_k = xl - x0 - P_k v
+                        a[row, k] += d_v
+                        a[row, :nv] -= d_s * self._p[k]
+                        uba[row] -= val - d_v * v_ref[k] + d_s * (x_ref - x0)
+                    a[row, self.i_idm] = -1.0
         lba[:n] = prm.a_min_mps2 * self.h
         uba[:n] = prm.a_max_mps2 * self.h
         for r, (kind, s_rel, bound) in enumerate(cons):
@@ -315,31 +364,67 @@ class SpeedPlanner:
         ubx[:nv] = np.maximum(v_max, v0 + prm.a_min_mps2 * self.tau)
         lbx[0] = ubx[0] = v0
         ubx[nv + len(cons):nv + self.m] = 0.0                 # unused slacks
-        if self.n_lead_slack and leader is None:
-            ubx[-1] = 0.0
+        if self.i_lead is not None and lead is None:
+            ubx[self.i_lead] = 0.0
         g = np.zeros(self.nx)
         g[:nv] = -2.0 * prm.w_speed * self._wq * v_des
         g[nv:nv + self.m] = prm.w_slack
-        if self.n_lead_slack:
-            g[-1] = prm.w_lead_slack
-        sol = self._qp(h=self._h, g=g, a=a, lba=lba, uba=uba, lbx=lbx, ubx=ubx,
+        for i in (self.i_lead, self.i_idm):
+            if i is not None:
+                g[i] = prm.w_lead_slack
+        hess = self._h
+        if self.k_lead and lead is not None and prm.w_follow > 0:
+            # behind a moving leader, close up to IDM's equilibrium gap at its speed (no hanging
+            # back: a slack gap is filled by others); a standing leader (a queue) exerts no pull
+            ks = np.arange(1, self.k_lead + 1)
+            xl, vl = lead.at(self.tau[ks])
+            vd = max(float(v0_idm if v0_idm is not None else v_max), 0.1)
+            moving = vl > prm.follow_v_min_mps
+            if moving.any():
+                ks, xl, vl = ks[moving], xl[moving], vl[moving]
+                s_eq = prm.follow_target_factor * (self.idm.min_gap_m + self.idm.tau_s * vl) / np.sqrt(
+                    np.maximum(1.0 - (np.minimum(vl, vd) / vd) ** self.idm.delta, 0.1))
+                pk = self._p[ks]                                # x_k - x0 = P_k v
+                r = xl - x0 - s_eq
+                hess = hess.copy()
+                hess[:nv, :nv] += 2.0 * prm.w_follow * pk.T @ pk
+                g[:nv] += -2.0 * prm.w_follow * (r @ pk)
+        sol = self._qp(h=hess, g=g, a=a, lba=lba, uba=uba, lbx=lbx, ubx=ubx,
                        x0=np.concatenate([np.full(nv, v0), np.zeros(self.nx - nv)]))
         stats = self._qp.stats()
         x = np.asarray(sol["x"]).ravel()
         v = np.clip(x[:nv], 0.0, None)
         slack = x[nv:nv + len(cons)] if cons else np.zeros(0)
-        self.last_lead_slack = float(x[-1]) if self.n_lead_slack and leader is not None else 0.0
-        return v, slack, str(stats.get("return_status", "")), bool(stats.get("success", False))
+        lead_slack = float(x[self.i_lead]) if self.i_lead is not None and lead is not None else 0.0
+        return v, slack, lead_slack, str(stats.get("return_status", "")), bool(stats.get("success", False))
+
+    def _idm_violated(self, v: np.ndarray, x0: float, lead: LeadForecast | None, v0_idm: float) -> bool:
+        """The plan accelerates beyond IDM's bound (interaction term at its own gap) somewhere on
+        the fine grid."""
+        if not self.k_idm or lead is None:
+            return False
+        x = x0 + self._p @ v
+        xl, vl = lead.at(self.tau)
+        val, _, _ = self.interaction(v, xl - x, vl)
+        k = np.arange(self.k_idm)
+        a_plan = (v[k + 1] - v[k]) / self.h[k]
+        a_idm = self.idm.accel_mps2 * (1 - (v[k] / max(v0_idm, 0.1)) ** self.idm.delta) - val[k]
+        return bool(np.any((a_plan > a_idm + 0.05) & (val[k] > self.prm.idm_interaction_min * self.idm.accel_mps2)))
 
     def plan(self, t0_s: float, x0_m: float, v0_mps: float,
              windows: Sequence[tuple[SignalTiming, Sequence[tuple[float, float]]]],
              v_max_mps: float | None = None, slack_tol_m: float = 0.5,
-             leader: Leader | None = None, v0_idm_mps: float | None = None) -> Plan:
+             leader: LeadForecast | None = None, v0_idm_mps: float | None = None,
+             v_ref: np.ndarray | None = None) -> Plan:
         """Plan from (t0, x0, v0) through the signals ahead, each with its green windows
-        (absolute times), as returned by :func:`iptm.eco.queue.intersection_windows`."""
+        (absolute times), as returned by :func:`iptm.eco.queue.intersection_windows`, behind
+        the predicted ``leader``. ``v_ref``: speeds on this plan's grid to linearise IDM's
+        interaction term around (e.g. the plan in force); without it the first QP solution is
+        used."""
         prm = self.prm
         v_max = min(prm.v_max_mps, v_max_mps) if v_max_mps is not None else prm.v_max_mps
         v0 = max(0.0, float(v0_mps))
+        v0_idm = float(v0_idm_mps if v0_idm_mps is not None else v_max)
         t_end = t0_s + float(self.tau[-1])
         sigs = [(s, sorted(w)) for s, w in windows if s.pos_m > x0_m][: prm.max_intersections]
         # initial choice: first window closing after the earliest possible arrival
@@ -349,6 +434,7 @@ class SpeedPlanner:
             idx = next((i for i, (lo, hi) in enumerate(w) if hi >= te), len(w))
             choice.append(idx)
         tries = 0
+        n_solves = 0
         while True:
             cons, targets, owner = [], [], []
             stop_here = False
@@ -361,18 +447,15 @@ class SpeedPlanner:
                 lo, hi = (w[idx] if idx < len(w) else (math.inf, math.inf))
                 reach = (x_line - x0_m) / max(lo - t0_s, 1e-9)
                 if lo >= t_end or (i == 0 and lo > t0_s and reach < prm.v_crawl_min_mps):
-                    # no window reachable without crawling: smooth stop at uniform deceleration,
-                    # then wait (still before the line when the window opens or the plan ends)
-                    d_stop = max(stop_line - x0_m, 0.0)
-                    t_stop = t0_s + (2.0 * d_stop / v0 if v0 > 1e-3 else 0.0)
-                    # desired speed 0 while waiting: no pull to creep towards the red
+                    # no window reachable without crawling: drive on, stop at the line, wait
+                    t_stop = t0_s + earliest_stop_s(max(stop_line - x0_m, 0.0), v0, v_max,
+                                                    prm.a_max_mps2, prm.stop_decel_mps2)
                     waiting = self.tau >= t_stop - t0_s - 1e-9
                     if lo < t_end:
                         waiting &= self.tau <= lo - t0_s + 1e-9
                     v_des[waiting] = 0.0
-                    for tt in sorted({min(t_stop, t_end), min(lo, t_end)}):
-                        cons.append(("le", tt - t0_s, stop_line))
-                        owner.append(i)
+                    cons.append(("le", min(lo, t_end) - t0_s, stop_line))
+                    owner.append(i)
                     if hi <= t_end:
                         cons.append(("ge", hi - t0_s, x_line))
                         owner.append(i)
@@ -386,7 +469,13 @@ class SpeedPlanner:
                     cons.append(("ge", hi - t0_s, x_line))
                     owner.append(i)
                 targets.append((s.name, s.pos_m, lo, hi))
-            v, slack, status, ok = self._solve(t0_s, x0_m, v0, v_max, cons, v_des, leader, v0_idm_mps)
+            v, slack, lead_slack, status, ok = self._solve(t0_s, x0_m, v0, v_max, cons, v_des, leader,
+                                                          v0_idm, v_ref)
+            n_solves += 1
+            if v_ref is None and self._idm_violated(v, x0_m, leader, v0_idm):
+                v, slack, lead_slack, status, ok = self._solve(t0_s, x0_m, v0, v_max, cons, v_des, leader,
+                                                              v0_idm, v)
+                n_solves += 1
             bad = [owner[r] for r in range(len(cons)) if slack[r] > slack_tol_m]
             if not bad or tries >= prm.max_window_tries:
                 break
@@ -403,4 +492,5 @@ class SpeedPlanner:
         return Plan(t0_s=t0_s, t_s=t, v_mps=v, x_m=x, targets=tuple(targets),
                     slack_max_m=float(slack.max()) if slack.size else 0.0,
                     status=status if ok else f"failed:{status}",
-                    stops=any(tg[2] == "stop" for tg in targets), n_solves=tries + 1)
+                    stops=any(tg[2] == "stop" for tg in targets), n_solves=n_solves,
+                    lead_slack_m=lead_slack)

@@ -142,6 +142,7 @@ class QueueParams:
     bsm_range_m: float
     delay_tol_s: float
     accel_mps2: float
+    yellow_pass_s: float = 0.0
 
     @classmethod
     def from_config(cls, q) -> "QueueParams":
@@ -161,8 +162,12 @@ class Crossings:
     green_s: np.ndarray     # green onset of the interval it crosses in
 
 
-def _green_containing(sig: SignalTiming, t: float) -> tuple[float, float] | None:
-    for g, e in sig.greens(t, t, "red_onset"):
+def _green_containing(sig: SignalTiming, t: float, pass_s: float = 0.0) -> tuple[float, float] | None:
+    """The green interval ``(g, e)`` a crossing at ``t`` falls in: from green onset to yellow
+    onset plus ``pass_s`` (a discharging vehicle too close to stop at yellow onset still
+    crosses; one that can stop does, as SUMO's drivers do); None in red and the rest of yellow."""
+    for g, e in sig.greens(t - pass_s, t, "yellow_onset"):
+        e = min(e + pass_s, g + sig.green_s + sig.yellow_s)
         if g <= t < e:
             return g, e
     return None
@@ -199,13 +204,16 @@ def free_arrival_s(t_now_s: float, dist_m: np.ndarray, v_mps: np.ndarray, prm: Q
 def predict_crossings(sig: SignalTiming, t_now_s: float, dist_m: Sequence[float],
                       v_mps: Sequence[float], prm: QueueParams,
                       arrival_s: Sequence[float] | None = None,
-                      v_free_mps: float | None = None) -> Crossings:
+                      v_free_mps: float | None = None,
+                      weights: Sequence[float] | None = None) -> Crossings:
     """Predicted crossing of each vehicle ahead, ordered by distance to the stop line (ascending).
 
     ``dist_m``: distance of each vehicle's front to the stop line (>= 0); ``v_mps``: its speed.
     ``arrival_s`` (optional) replaces the free arrival computed from distance and speed (used to
     propagate predictions to downstream intersections); ``v_free_mps`` enables the accelerating
-    projection of :func:`free_arrival_s`."""
+    projection of :func:`free_arrival_s`. ``weights``: the probability that each vehicle queues
+    in the lane considered (:mod:`iptm.eco.lanes`; default 1): a vehicle holds the stop line for
+    ``weight x sat_headway_s``, so the crossings are the expected discharge of the lane."""
     d = np.asarray(dist_m, dtype=float)
     v = np.asarray(v_mps, dtype=float)
     if d.shape != v.shape:
@@ -218,7 +226,10 @@ def predict_crossings(sig: SignalTiming, t_now_s: float, dist_m: Sequence[float]
         a = free_arrival_s(t_now_s, d, v, prm, v_free_mps)
     else:
         a = np.asarray(arrival_s, dtype=float)
-    h, ls = prm.sat_headway_s, prm.startup_lost_s
+    w = np.ones(n) if weights is None else np.asarray(weights, dtype=float)
+    if w.shape != d.shape:
+        raise ValueError(f"weights has shape {w.shape}, dist_m has {d.shape}; they must match")
+    h0, ls, yp = prm.sat_headway_s, prm.startup_lost_s, prm.yellow_pass_s
     c = np.empty(n)
     queued = np.zeros(n, dtype=bool)
     rank = np.zeros(n, dtype=int)
@@ -226,12 +237,13 @@ def predict_crossings(sig: SignalTiming, t_now_s: float, dist_m: Sequence[float]
     prev_c = -math.inf
     prev_rank, prev_g = 0, math.nan
     for j in range(n):
+        h = w[j] * h0
         t = max(a[j], prev_c + h)
-        ge = _green_containing(sig, t)
+        ge = _green_containing(sig, t, yp)
         if ge is None:                      # reaches the line in red/after discharge: waits
             g, _ = _next_green(sig, t)
             t = max(g + ls + h, prev_c + h)
-            ge = _green_containing(sig, t)
+            ge = _green_containing(sig, t, yp)
             if ge is None:                  # the queue did not clear in this green
                 g, _ = _next_green(sig, t)
                 t = g + ls + h
@@ -319,47 +331,63 @@ def intersection_windows(signals: Sequence[SignalTiming], snap: Snapshot, ego_po
                          ego_lane: int, t_to_s: float, prm: QueueParams,
                          close_at: Literal["yellow_onset", "red_onset"], start_margin_s: float,
                          end_margin_s: float, v_free_mps: float, ego_id: str | None = None,
-                         max_intersections: int = 3) -> list[tuple[SignalTiming, list[tuple[float, float]]]]:
+                         max_intersections: int = 3,
+                         lane_weights: Sequence[tuple[np.ndarray, np.ndarray]] | None = None,
+                         through_share: Sequence[float] | None = None,
+                         ) -> list[tuple[SignalTiming, list[tuple[float, float]]]]:
     """Green windows of the eco vehicle at the next ``max_intersections`` signals ahead.
 
-    The vehicles considered at each signal are those ahead of the ego in its lane that are heard
-    (within ``bsm_range_m`` of the signal's roadside unit or of the ego); they enter with their
-    own arrival, and each vehicle's arrival
-    at the following signal is its predicted crossing plus the spacing at ``v_free_mps``."""
+    The vehicles considered at each signal are those ahead of the ego that are heard (within
+    ``bsm_range_m`` of the signal's roadside unit or of the ego), each with the probability that
+    it queues in the ego's stop-line lane there: ``lane_weights[i] = (queue, carry)``, arrays over
+    the snapshot's vehicles for the i-th signal ahead (:mod:`iptm.eco.lanes`); without them, a
+    vehicle counts fully when it is in lane ``ego_lane`` and not at all otherwise. Each vehicle's
+    arrival at the following signal is its predicted crossing plus the spacing at
+    ``v_free_mps``; it is carried there with its ``carry`` weight (turners do not arrive), and from
+    there on with the signal's ``through_share`` (default 1)."""
     ahead_sigs = [s for s in sorted(signals, key=lambda s: s.pos_m) if s.pos_m > ego_pos_m]
     ahead_sigs = ahead_sigs[:max_intersections]
-    mask = (snap.pos_m > ego_pos_m) & (snap.lane == ego_lane)
+    mask = snap.pos_m > ego_pos_m
     if ego_id is not None:
         mask &= np.array([vid != ego_id for vid in snap.veh_id], dtype=bool)
     pos = snap.pos_m[mask]
     v = snap.v_mps[mask]
     out = []
-    # vehicles that are upstream of the signal being processed, with their arrival there
-    carried_pos = np.empty(0)
+    # vehicles upstream of the signal being processed: their arrival there and weight
     carried_arr = np.empty(0)
+    carried_w = np.empty(0)
     prev_pos = ego_pos_m
-    for s in ahead_sigs:
+    for i, s in enumerate(ahead_sigs):
+        if lane_weights is None:
+            wq_all = (snap.lane[mask] == ego_lane).astype(float)
+            wc_all = wq_all
+        else:
+            wq_all = np.asarray(lane_weights[i][0], float)[mask]
+            wc_all = np.asarray(lane_weights[i][1], float)[mask]
         heard = (pos >= s.pos_m - prm.bsm_range_m) | (pos <= ego_pos_m + prm.bsm_range_m)
-        seg = (pos > prev_pos) & (pos <= s.pos_m) & heard
+        seg = (pos > prev_pos) & (pos <= s.pos_m) & heard & (wq_all > 0)
         d_seg = s.pos_m - pos[seg]
         v_seg = v[seg]
         a_seg = free_arrival_s(snap.t_s, d_seg, v_seg, prm, v_free_mps)
         # carried vehicles are upstream of the segment's vehicles (they were behind them)
-        d_all = np.concatenate([d_seg, s.pos_m - carried_pos])
-        v_all = np.concatenate([v_seg, np.full(carried_pos.size, v_free_mps)])
+        d_all = np.concatenate([d_seg, np.full(carried_arr.size, s.pos_m - prev_pos)])
+        v_all = np.concatenate([v_seg, np.full(carried_arr.size, v_free_mps)])
         a_all = np.concatenate([a_seg, carried_arr])
-        order = np.argsort(d_all, kind="stable")
-        cr = predict_crossings(s, snap.t_s, d_all[order], v_all[order], prm, a_all[order])
+        w_all = np.concatenate([wq_all[seg], carried_w])
+        c_all = np.concatenate([wc_all[seg], carried_w * (through_share[i] if through_share else 1.0)])
+        order = np.lexsort((a_all, d_all))
+        cr = predict_crossings(s, snap.t_s, d_all[order], v_all[order], prm, a_all[order],
+                               weights=w_all[order])
         last = float(cr.crossing_s.max()) if cr.crossing_s.size else -math.inf
         out.append((s, green_windows(s, snap.t_s, t_to_s, last, prm, close_at, start_margin_s,
                                      end_margin_s)))
         nxt = [x for x in ahead_sigs if x.pos_m > s.pos_m]
         if nxt:
             gap = nxt[0].pos_m - s.pos_m
-            carried_pos = np.full(cr.crossing_s.size, s.pos_m)
-            carried_arr = cr.crossing_s + gap / v_free_mps
-            # keep them ordered as the FIFO leaves the signal: handled by argsort of distance
-            # (all equal) -> stable order = crossing order
-            carried_arr = np.sort(carried_arr)
+            keep = c_all[order] > 0
+            carried_arr = cr.crossing_s[keep] + gap / v_free_mps
+            carried_w = c_all[order][keep]
+            ordc = np.argsort(carried_arr, kind="stable")      # they leave in crossing order
+            carried_arr, carried_w = carried_arr[ordc], carried_w[ordc]
         prev_pos = s.pos_m
     return out

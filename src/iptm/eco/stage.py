@@ -10,7 +10,6 @@ import numpy as np
 import pandas as pd
 
 from iptm.config.schema import validate_group
-from iptm.eco.config import EcoConfig
 from iptm.eco.experiments import MODES, run_ego, run_mode
 from iptm.eco.metrics import queue_errors, read_queue_output, trip_metrics
 from iptm.io import atomic_write_json, atomic_write_parquet, read_parquet
@@ -26,9 +25,10 @@ def compare_run(traffic: Mapping, eco: Mapping, mode: str, network_dir: Path | s
                 signals_json: Path | str, out_traj: Path | str, out_summary: Path | str,
                 out_queue_est: Path | str, out_queue_xml: Path | str,
                 sumo_log: Path | str | None = None,
-                out_following: Path | str | None = None) -> dict[str, Any]:
+                out_observations: Path | str | None = None,
+                out_leader: Path | str | None = None) -> dict[str, Any]:
     """One run of the GLOSA comparison (mode normal / glosa / eco) with the queue estimator
-    logging alongside SUMO's --queue-output."""
+    logging alongside SUMO's --queue-output and the eco-tagged vehicles observed."""
     tcfg, ecfg = _models(traffic, eco)
     signals = json.loads(Path(signals_json).read_text())
     Path(out_queue_xml).parent.mkdir(parents=True, exist_ok=True)
@@ -37,10 +37,12 @@ def compare_run(traffic: Mapping, eco: Mapping, mode: str, network_dir: Path | s
     tmp_xml.replace(out_queue_xml)
     atomic_write_parquet(res.trajectories, out_traj)
     atomic_write_parquet(res.queue_est, out_queue_est)
-    if out_following is not None:
-        if res.following is None:
-            raise ValueError(f"mode {mode!r} drives nobody eco: no following log to write")
-        atomic_write_parquet(res.following, out_following)
+    if out_observations is not None:
+        atomic_write_parquet(res.observations, out_observations)
+    if out_leader is not None:
+        if res.leader_checks is None:
+            raise ValueError(f"mode {mode!r} drives nobody eco: no leader forecasts to write")
+        atomic_write_parquet(res.leader_checks, out_leader)
     atomic_write_json(res.summary, out_summary)
     return res.summary
 
@@ -60,83 +62,148 @@ def ego(traffic: Mapping, eco: Mapping, network_dir: Path | str, signals_json: P
     return summary
 
 
-def comparison_tables(vehicle: Mapping, eco: Mapping, runs: Mapping[str, Mapping[str, str]],
-                      egos: Sequence[Mapping[str, str]], route_length_m: float,
-                      out_csv: Path | str, out_queue_csv: Path | str,
-                      out_json: Path | str) -> pd.DataFrame:
-    """Stops, travel time and traction energy per trip for the eco-tagged vehicles under no
-    planning / GLOSA / ours, and for each ego (normal vs eco); queue-estimator error per run.
+def _fuel(cfg: Mapping[str, Any], trip_label: str, drive: str, trace: pd.DataFrame) -> dict[str, float]:
+    """Fuel of one trip with the rule-based baseline (Case I / II of the paper), raw and SOC-corrected."""
+    from iptm.sim.run import RunSpec, execute_run
 
-    ``runs[mode]`` has keys trajectories, summary, queue_est, queue_xml; each ``egos`` item has
-    bin, ego_json, trip_normal, trip_eco."""
-    vp = validate_group("vehicle", vehicle)
-    ecfg: EcoConfig = validate_group("eco", eco)
-    m = ecfg.metrics
-    rows, qrows = [], []
-    base = None
+    tr = pd.DataFrame({"t_s": trace["t_s"].to_numpy(float) - float(trace["t_s"].iloc[0]),
+                       "pos_m": trace["pos_m"].to_numpy(float), "v_mps": trace["v_mps"].to_numpy(float)})
+    r = execute_run(RunSpec(trip=trip_label, drive=drive, controller="rule"), cfg, tr)  # type: ignore[arg-type]
+    return {"fuel_g": float(r.summary["fuel_g"]), "fuel_corr_g": float(r.summary["fuel_corr_g"])}
+
+
+COMPARISON_METRICS = ("travel_time_s", "stops_per_trip", "traction_kj", "fuel_corr_g", "cutins_per_trip",
+                      "slow_not_queued_s")
+
+
+def comparison_tables(plant_cfg: Mapping[str, Any], traffic: Mapping, eco: Mapping,
+                      runs: Mapping[str, Mapping[str, str]], egos: Sequence[Mapping[str, str]],
+                      route_length_m: float, out_csv: Path | str, out_queue_csv: Path | str,
+                      out_json: Path | str, out_png: Path | str | None = None,
+                      out_pdf: Path | str | None = None) -> pd.DataFrame:
+    """The eco-tagged vehicles under no planning / SUMO's GLOSA device / our planner, and each
+    ego (normal vs eco): travel time, stops, traction energy, fuel with the rule-based baseline
+    (Cases I / II), cut-ins and slow time while not queued, with the savings against no planning;
+    the fleet rows take the vehicles whose trips are complete in every mode. Queue-estimator error
+    per run. ``plant_cfg`` holds the groups a rule-based run needs (vehicle, conditions,
+    constraints, plant, baseline); ``runs[mode]`` has keys trajectories, summary, queue_est,
+    queue_xml, observations; each ``egos`` item has ego_json, trip_normal, trip_eco, summary."""
+    from iptm.eco.following import count_cutins, slow_not_queued
+    from iptm.io import atomic_write_text
+
+    vp = validate_group("vehicle", plant_cfg["vehicle"])
+    tcfg, ecfg = _models(traffic, eco)
+    cf, m = tcfg.car_following, ecfg.metrics
+    per_mode: dict[str, pd.DataFrame] = {}
+    qrows, summ = [], {}
     for mode in MODES:
         r = runs[mode]
-        summ = json.loads(Path(r["summary"]).read_text())
+        summ[mode] = json.loads(Path(r["summary"]).read_text())
         traj = read_parquet(r["trajectories"])
-        ids = sorted(summ["eco_ids"])
-        tm = trip_metrics(traj, vp, route_length_m, m.stop_speed_mps, m.stop_release_mps, ids)
-        tm = tm[tm["complete"]]
-        row = {"population": "eco_tagged", "bin": "", "mode": mode, "n_trips": int(len(tm)),
-               "travel_time_s": tm["travel_time_s"].mean(), "stops_per_trip": tm["stops"].mean(),
-               "traction_kj": tm["traction_kj"].mean(),
-               "traction_kwh_per_100km": tm["traction_kwh_per_100km"].mean(),
-               "sim_wall_s": summ.get("wall_s", np.nan),
-               "plan_wall_s": summ.get("eco_plan_wall_s", np.nan)}
-        if mode == "normal":
-            base = row
-        rows.append(row)
+        obs = read_parquet(r["observations"])
+        ids = sorted(summ[mode]["eco_ids"])
+        tm = trip_metrics(traj, vp, route_length_m, m.stop_speed_mps, m.stop_release_mps, ids).set_index("veh_id")
+        tm["cutins"] = [count_cutins(obs[obs["veh_id"] == v], m.cutin_gap_m) for v in tm.index]
+        tm["slow_not_queued_s"] = [slow_not_queued(obs[obs["veh_id"] == v], cf, m.slow_speed_mps, m.queued_gap_m)
+                                   for v in tm.index]
+        per_mode[mode] = tm
         est = read_parquet(r["queue_est"])
         truth = read_queue_output(r["queue_xml"], est["lane_id"].unique())
         qrows.append({"mode": mode, **queue_errors(est, truth)})
-    for row in rows:
-        row["traction_saving_pct"] = 100.0 * (1.0 - row["traction_kj"] / base["traction_kj"])
-        row["travel_time_change_pct"] = 100.0 * (row["travel_time_s"] / base["travel_time_s"] - 1.0)
+    common = sorted(set.intersection(*(set(t.index[t["complete"]]) for t in per_mode.values())))
+    drive = {"normal": "normal", "glosa": "eco", "eco": "eco"}
+    rows = []
+    for mode in MODES:
+        tm = per_mode[mode].loc[common]
+        traj = read_parquet(runs[mode]["trajectories"])
+        fuel = pd.DataFrame([_fuel(plant_cfg, v, drive[mode], traj[traj["veh_id"] == v].sort_values("t_s"))
+                             for v in common], index=common)
+        rows.append({"population": "eco_tagged", "bin": "", "mode": mode, "n_trips": len(common),
+                     "travel_time_s": tm["travel_time_s"].mean(), "stops_per_trip": tm["stops"].mean(),
+                     "traction_kj": tm["traction_kj"].mean(),
+                     "traction_kwh_per_100km": tm["traction_kwh_per_100km"].mean(),
+                     "fuel_g": fuel["fuel_g"].mean(), "fuel_corr_g": fuel["fuel_corr_g"].mean(),
+                     "cutins_per_trip": tm["cutins"].mean(), "slow_not_queued_s": tm["slow_not_queued_s"].mean(),
+                     "sim_wall_s": summ[mode].get("wall_s", np.nan),
+                     "plan_wall_s": summ[mode].get("eco_plan_wall_s", np.nan)})
     for eg in egos:
         e = json.loads(Path(eg["ego_json"]).read_text())
-        res = {}
+        es = json.loads(Path(eg["summary"]).read_text()).get("ego_following", {})
         for mode, key in (("normal", "trip_normal"), ("eco", "trip_eco")):
             tr = read_parquet(eg[key], ["t_s", "pos_m", "v_mps"]).assign(veh_id=e["veh_id"])
-            tm = trip_metrics(tr, vp, route_length_m, m.stop_speed_mps, m.stop_release_mps)
-            res[mode] = tm.iloc[0]
-        for mode in ("normal", "eco"):
-            t = res[mode]
+            t = trip_metrics(tr, vp, route_length_m, m.stop_speed_mps, m.stop_release_mps).iloc[0]
+            f = _fuel(plant_cfg, str(e.get("trip", f"bin{e['bin']}")), mode, tr)
             rows.append({"population": "ego", "bin": int(e["bin"]), "mode": mode, "n_trips": 1,
                          "travel_time_s": t["travel_time_s"], "stops_per_trip": float(t["stops"]),
-                         "traction_kj": t["traction_kj"],
-                         "traction_kwh_per_100km": t["traction_kwh_per_100km"],
-                         "sim_wall_s": np.nan, "plan_wall_s": np.nan,
-                         "traction_saving_pct": 100.0 * (1 - t["traction_kj"] / res["normal"]["traction_kj"]),
-                         "travel_time_change_pct": 100.0 * (t["travel_time_s"] / res["normal"]["travel_time_s"] - 1)})
+                         "traction_kj": t["traction_kj"], "traction_kwh_per_100km": t["traction_kwh_per_100km"],
+                         "fuel_g": f["fuel_g"], "fuel_corr_g": f["fuel_corr_g"],
+                         "cutins_per_trip": float(es.get("cutins", np.nan)) if mode == "eco" else np.nan,
+                         "slow_not_queued_s": float(es.get("slow_not_queued_s", np.nan)) if mode == "eco" else np.nan,
+                         "sim_wall_s": np.nan, "plan_wall_s": np.nan})
     df = pd.DataFrame(rows)
+    for _, g in df.groupby(["population", "bin"], sort=False):
+        base = g[g["mode"] == "normal"].iloc[0]
+        for col, name in (("traction_kj", "traction_saving_pct"), ("fuel_corr_g", "fuel_saving_pct")):
+            df.loc[g.index, name] = 100.0 * (1.0 - g[col] / base[col])
+        df.loc[g.index, "travel_time_change_pct"] = 100.0 * (g["travel_time_s"] / base["travel_time_s"] - 1.0)
     q = pd.DataFrame(qrows)
-    from iptm.io import atomic_write_text
     atomic_write_text(df.to_csv(index=False, float_format="%.4g"), out_csv)
     atomic_write_text(q.to_csv(index=False, float_format="%.4g"), out_queue_csv)
-    atomic_write_json({"trips": df.to_dict(orient="records"), "queue": q.to_dict(orient="records")},
-                      out_json)
+    atomic_write_json({"trips": df.to_dict(orient="records"), "queue": q.to_dict(orient="records"),
+                       "common_ids": common}, out_json)
+    if out_png is not None:
+        from iptm.report.eco_figures import write_comparison
+        write_comparison(df, out_png, out_pdf)
+    log.info("eco comparison:\n%s", df.round(2).to_string(index=False))
     return df
 
 
-def following_report(traffic: Mapping, eco: Mapping, following: Path | str, traj_eco: Path | str,
-                     traj_normal: Path | str, egos: Sequence[Mapping[str, str]], out_csv: Path | str,
-                     out_ego_csv: Path | str) -> pd.DataFrame:
-    """Per eco vehicle of the base run: held-below share, plan errors, smoothness against its
-    normal-run self; per ego: the same from its counterfactual run, plus the MPC's eco
-    short-range ("exact") preview error: the recorded plan (eco_plans.parquet, k = 5 / 20) against
-    the driven trip_eco."""
-    from iptm.eco.following import following_table, smoothness
+def leader_error_table(checks: pd.DataFrame) -> pd.DataFrame:
+    """Error of the leader forecasts (displacement and speed h s ahead, forecast minus what the
+    leader did) of the IDM platoon predictor and of the legacy one, over every checked leader
+    still on the route h s later; also split by whether the leader was standing (queued)."""
+    from iptm.eco.sumo_hook import LEADER_HORIZONS
+
+    rows = []
+    for scope, sub in (("all", checks), ("queued", checks[checks["leader_queued"]]),
+                       ("moving", checks[~checks["leader_queued"]])):
+        for model in ("idm", "legacy"):
+            for h in LEADER_HORIZONS:
+                act_x, act_v = sub[f"actual_dx_m_{h}s"].to_numpy(float), sub[f"actual_v_mps_{h}s"].to_numpy(float)
+                ok = np.isfinite(act_x)
+                ex = sub[f"{model}_dx_m_{h}s"].to_numpy(float)[ok] - act_x[ok]
+                ev = sub[f"{model}_v_mps_{h}s"].to_numpy(float)[ok] - act_v[ok]
+                rows.append({"scope": scope, "model": model, "horizon_s": h, "n": int(ok.sum()),
+                             "dx_bias_m": float(np.mean(ex)) if ex.size else np.nan,
+                             "dx_median_m": float(np.median(ex)) if ex.size else np.nan,
+                             "dx_rmse_m": float(np.sqrt(np.mean(ex ** 2))) if ex.size else np.nan,
+                             "dx_mae_m": float(np.mean(np.abs(ex))) if ex.size else np.nan,
+                             "v_bias_mps": float(np.mean(ev)) if ev.size else np.nan,
+                             "v_rmse_mps": float(np.sqrt(np.mean(ev ** 2))) if ev.size else np.nan})
+    return pd.DataFrame(rows)
+
+
+def following_report(traffic: Mapping, eco: Mapping, vehicle: Mapping, obs_eco: Path | str,
+                     obs_normal: Path | str, leader_checks: Path | str, traj_eco: Path | str,
+                     traj_normal: Path | str, route_length_m: float, egos: Sequence[Mapping[str, str]],
+                     out_csv: Path | str, out_ego_csv: Path | str, out_leader_csv: Path | str) -> pd.DataFrame:
+    """``eco_following.csv``: per eco vehicle of the base run and for the fleet, off-plan shares
+    (both directions), plan errors 5 / 10 / 20 s ahead, and against its normal-run self travel
+    time, stops, traction, slow time while not queued, cut-ins, smoothness
+    (:func:`iptm.eco.following.following_table`); ``eco_following_egos.csv``: the same for each
+    ego from its counterfactual run, plus the MPC's eco short-range ("exact") preview error (the
+    recorded plan, eco_plans.parquet, k = 5 / 10 / 20, against the driven trip_eco);
+    ``eco_leader_error.csv``: the leader predictor's error (:func:`leader_error_table`)."""
+    from iptm.eco.following import HORIZONS, following_table, smoothness
     from iptm.io import atomic_write_text
 
     tcfg, ecfg = _models(traffic, eco)
-    acc = tcfg.car_following.accel_mps2
-    tab = following_table(read_parquet(following), read_parquet(traj_eco), read_parquet(traj_normal),
-                          acc, ecfg.metrics.follow_tol_mps)
+    vp = validate_group("vehicle", vehicle)
+    tab = following_table(read_parquet(obs_eco), read_parquet(obs_normal), read_parquet(traj_eco),
+                          read_parquet(traj_normal), vp, tcfg.car_following, ecfg.metrics, route_length_m)
     atomic_write_text(tab.to_csv(index=False, float_format="%.4g"), out_csv)
+    lead = leader_error_table(read_parquet(leader_checks))
+    atomic_write_text(lead.to_csv(index=False, float_format="%.4g"), out_leader_csv)
     rows = []
     for eg in egos:
         e = json.loads(Path(eg["ego_json"]).read_text())
@@ -145,8 +212,10 @@ def following_report(traffic: Mapping, eco: Mapping, following: Path | str, traj
         trip = read_parquet(eg["trip_eco"])
         normal = read_parquet(eg["trip_normal"])
         drv = trip.set_index("t_s")["v_mps"]
-        row = {"bin": int(e["bin"]), "veh_id": e["veh_id"], **summ.get("ego_following", {})}
-        for k in (5, 20):
+        row = {"bin": int(e["bin"]), "veh_id": e["veh_id"], **summ.get("ego_following", {}),
+               "travel_time_eco_s": float(trip["t_s"].iloc[-1]), "travel_time_normal_s": float(normal["t_s"].iloc[-1])}
+        row["travel_time_change_pct"] = 100.0 * (row["travel_time_eco_s"] / row["travel_time_normal_s"] - 1.0)
+        for k in HORIZONS:
             pk = plans[plans["k"] == k]
             truth = drv.reindex(pk["t_s"].to_numpy() + k).to_numpy()
             err = pk["v_mps"].to_numpy() - truth
@@ -160,8 +229,37 @@ def following_report(traffic: Mapping, eco: Mapping, following: Path | str, traj
         rows.append(row)
     ego_tab = pd.DataFrame(rows)
     atomic_write_text(ego_tab.to_csv(index=False, float_format="%.4g"), out_ego_csv)
-    log.info("eco following (base run, per eco vehicle): held-below share mean %.4f max %.4f; "
-             "plan RMSE 5 s %.3f, 20 s %.3f m/s", tab["held_below_share"].mean(),
-             tab["held_below_share"].max(), tab["plan_rmse_5s_mps"].mean(), tab["plan_rmse_20s_mps"].mean())
+    fl = tab[tab["veh_id"] == "FLEET"].iloc[0]
+    log.info("eco following, fleet: traction saving %.1f %%, travel time %+.1f %%, off the plan %.2f %% of "
+             "steps (below %.2f, above %.2f), plan RMSE 5 / 10 / 20 s %.2f / %.2f / %.2f m/s",
+             fl["traction_saving_pct"], fl["travel_time_change_pct"], 100 * fl["off_plan_share"],
+             100 * fl["held_below_share"], 100 * fl["held_above_share"], fl["plan_rmse_5s_mps"],
+             fl["plan_rmse_10s_mps"], fl["plan_rmse_20s_mps"])
+    log.info("leader predictor error:\n%s", lead.round(3).to_string(index=False))
     log.info("egos:\n%s", ego_tab.round(3).to_string(index=False))
     return tab
+
+
+def fleet_figure_vehicles(following_csv: Path | str, traj_eco: Path | str, traj_normal: Path | str,
+                          n: int) -> list[dict[str, Any]]:
+    """``n`` eco-tagged vehicles for the fleet time-space figure: those at evenly spaced quantiles
+    (lowest to highest) of the travel-time change against their normal selves, among the complete
+    trips of eco_following.csv; their trajectories in both runs."""
+    tab = pd.read_csv(following_csv)
+    tab = tab[(tab["veh_id"] != "FLEET") & tab["complete"].astype(bool)].sort_values(
+        ["travel_time_change_pct", "veh_id"]).reset_index(drop=True)
+    if tab.empty:
+        raise ValueError(f"{following_csv} lists no complete eco trip to draw")
+    idx = sorted({int(round(q * (len(tab) - 1))) for q in np.linspace(0.0, 1.0, min(n, len(tab)))})
+    te, tn = read_parquet(traj_eco), read_parquet(traj_normal)
+    out = []
+    for i in idx:
+        r = tab.iloc[i]
+        vid = str(r["veh_id"])
+        out.append({"veh_id": vid,
+                    "eco": te[te["veh_id"] == vid].sort_values("t_s")[["t_s", "pos_m", "v_mps"]],
+                    "normal": tn[tn["veh_id"] == vid].sort_values("t_s")[["t_s", "pos_m", "v_mps"]],
+                    "label": (f"time {r['travel_time_change_pct']:+.0f} %, traction "
+                              f"{-r['traction_saving_pct']:+.0f} %, stops {r['stops_normal']:.0f} -> "
+                              f"{r['stops_eco']:.0f}")})
+    return out

@@ -10,6 +10,8 @@ FIGURE_INDEX = [
     ("corridor_map.*", "Corridor map from the SUMO network, intersections marked (paper: Plymouth Rd map figure)"),
     ("binned_speed_profiles.*", "Binned CV speed profiles, 10 panels mean +- std + aggregated view (paper: FinalFig_1to10_withAggregated)"),
     ("ego_trips_normal.*", "Ego trips (normal driving) against their bin's forecast (paper: panel (a) of Figs. Page4/Page5, normal)"),
+    ("eco_time_space_fleet.*", "Beyond the paper: six eco-tagged vehicles of the base run against their normal-driving selves (issue 18)"),
+    ("eco_comparison.*", "Beyond the paper: our eco planner vs SUMO's GLOSA device vs no planning, fleet and egos (issue 18)"),
     ("eco_time_space.*", "Normal vs eco ego trajectories against the signal phases (paper: panel (a) of the eco trajectory figures)"),
     ("fuel_summary.*", "Fuel per case, Scenario I (A, B, C) and II (I-IV), per bin (paper: Results_ND_50_250_5 and Results_50_250_5)"),
     ("engine_on_ratio.*", "Engine-on time ratio per case (paper: Case3_EngineOnTime)"),
