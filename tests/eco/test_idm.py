@@ -121,3 +121,13 @@ def test_follower_never_closer_than_sumo_allows_and_yellow_rule():
     far = predict_platoon(IDM, 2.0, [line - 40.0], [15.0], V0, 10.0, [y])          # 25 m brake gap < 40 m
     near = predict_platoon(IDM, 2.0, [line - 10.0], [15.0], V0, 10.0, [y])         # 10 m < 25 m: cannot stop
     assert far.x_m[:, 0].max() < line and near.x_m[-1, 0] > line
+
+
+def test_discharge_fit_hand_values():
+    """The queue model's l_s and h are read off measured crossings t = l_s + n h (least squares)."""
+    import pandas as pd
+
+    from iptm.eco.discharge import fit
+
+    df = pd.DataFrame({"rank": [1, 2, 3, 4, 1, 2, 3, 4], "t_after_green_s": [5.0, 7.0, 9.0, 11.0, 5.0, 7.0, 9.0, 11.0]})
+    assert fit(df) == (pytest.approx(3.0), pytest.approx(2.0))

@@ -42,7 +42,9 @@ class Planner(Strict):
     v_max_mps: float = Field(ge=5, le=60)
     w_speed: float = Field(gt=0, description="> 0: without a pull to the allowed speed a plan has no reason to move")
     w_jerk: float = Field(ge=0)
-    w_slack: float = Field(gt=0)
+    w_slack: float = Field(ge=10, description=(
+        "window-slack penalty; its L1 part is exact only above the window rows' multipliers, about 1 per m "
+        "with these cost weights (below 1 the plan crosses in red: 3 m early at 0.3, 100 m at 0.001)"))
     stop_gap_m: float = Field(ge=0, le=50)
     v_crawl_min_mps: float = Field(ge=0, le=30)
     max_window_tries: int = Field(ge=1, le=10)
