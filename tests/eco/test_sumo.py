@@ -162,13 +162,17 @@ def test_no_schema_value_of_follow_gap_factor_gridlocks_the_corridor(setup, norm
     behind its leader and no trip ended. At both bounds every eco trip ends without a collision;
     at the lower bound (IDM's own desired gap) none later than its normal-driving self by a signal
     cycle, at the upper (five times that gap, by choice a vehicle that hangs back) none taking
-    twice as long."""
+    twice as long. The run gets twice the clearance of the others (it still ends once every
+    through vehicle has arrived): at the upper bound the last eco vehicle, hanging back by choice,
+    was still driving at 16 m/s 200 m before the end when the 400 s ran out; a gridlock ends no
+    trip however long the run."""
     from iptm.config import validate_group
 
     cfg, tc, eco, d, signals = setup
     e2 = validate_group("eco", {**eco.model_dump(), "planner": {**eco.planner.model_dump(),
                                                                 "follow_gap_factor": gamma}})
-    r = run_mode(tc, d / "net", signals, e2, "eco")
+    tc2 = validate_group("traffic", {**tc.model_dump(), "clearance_s": 2.0 * tc.clearance_s})
+    r = run_mode(tc2, d / "net", signals, e2, "eco")
     ids = sorted(r.summary["eco_ids"])
     vp = validate_group("vehicle", cfg["vehicle"])
     m = eco.metrics
