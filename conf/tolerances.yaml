@@ -102,21 +102,12 @@ known_misses:
     the predicted trip end is 121 s after the true one (median over the trip's solves, mpc_t_end_pred_s
     of the run's trajectory), 64 s in bin 7. The bin-7 half of the band (C saves less than B: 7.77
     vs 8.89 %) holds.
-  R3: >-
-    Eco-driving (rule-based) costs 7.69 / 7.50 % (6.50 / 7.65 %) instead of saving 5-15 %. The eco
-    egos drive their plans (SUMO held the command below in 0.44 / 0.45 % of steps,
-    eco_following_egos.csv) but their trips take 452 / 448 s instead of 359 / 370 s (+25.9 / +21.1 %,
-    eco_comparison.csv) for a traction saving of -0.8 / +11.5 %; over the 50 eco vehicles traction
-    falls 3.3 % and travel time rises 33.4 % (stops 1.46 -> 0.78 per trip). The eco trips are cheaper
-    at best: their DP optimum is 4.9 / 7.2 % below the normal trips' (83.9 vs 88.2 g, 73.9 vs 79.6 g,
-    optimum_gap.csv). The baseline spends the extra trip time holding T_cl above 50 C at -7 C with the
-    cabin heated: engine on 70 / 77 % of the eco trips vs 52 / 54 % of the normal ones (summary.csv).
-    The slow eco trips come from the leader-aware planner (issue 11), which keeps a time gap to the
-    V2V-predicted leader and then misses greens behind slower vehicles: an open planner weakness.
   R4: >-
-    III saves 19.71 / 24.58 % over II (mean 22.14 %, raw) instead of 1-5 %: II is the baseline on the
-    long eco trips (R3), 25.6 / 32.5 % above the DP optimum of those trips, III 0.8 / -0.05 %
-    (optimum_gap.csv, raw, H_r 5).
+    Not re-measured since the eco trips changed (issue 18): R3 now passes (II saves 7.23 / 8.37 % over I,
+    raw; the eco trips take 385 / 369 s against the normal trips' 384 / 378 s). The previous miss (III
+    19.71 / 24.58 % over II) came from II, the baseline on eco trips 21-26 % longer than the normal
+    ones; that cause is gone, so this entry stays only until claims.csv is regenerated: remove it if R4
+    passes, else replace it with the new analysis.
   R5: >-
     IV uses more fuel than III in both bins, as the paper says (+1.07 / +3.06 %; corrected +1.07 /
     +2.83 %), but the penalty is larger in bin 8, against the paper. The bin-8 forecast puts the eco
