@@ -71,12 +71,15 @@ def _spans(s: SignalTiming, t0: float, t1: float, state: str) -> list[tuple[floa
     return out
 
 
-def write_time_space(signals: Mapping[str, Any], egos: Sequence[Mapping[str, Any]],
-                     png: Path | str, pdf: Path | str) -> None:
-    fig = time_space_figure(signals, egos)
-    atomic_savefig(fig, png, dpi=150)
+def _save(fig, png: Path | str, pdf: Path | str, dpi: int) -> None:
+    atomic_savefig(fig, png, dpi=dpi)
     atomic_savefig(fig, pdf)
     plt.close(fig)
+
+
+def write_time_space(signals: Mapping[str, Any], egos: Sequence[Mapping[str, Any]],
+                     png: Path | str, pdf: Path | str) -> None:
+    _save(time_space_figure(signals, egos), png, pdf, dpi=150)
 
 
 def _signal_bars(ax, sigs, t0: float, t1: float, shift: float, bar: float = 25.0, labels: bool = True) -> None:
@@ -123,10 +126,7 @@ def fleet_time_space_figure(signals: Mapping[str, Any], vehicles: Sequence[Mappi
 
 def write_fleet_time_space(signals: Mapping[str, Any], vehicles: Sequence[Mapping[str, Any]],
                            png: Path | str, pdf: Path | str) -> None:
-    fig = fleet_time_space_figure(signals, vehicles)
-    atomic_savefig(fig, png, dpi=130)
-    atomic_savefig(fig, pdf)
-    plt.close(fig)
+    _save(fleet_time_space_figure(signals, vehicles), png, pdf, dpi=130)
 
 
 COMPARISON_PANELS = (("traction_saving_pct", "traction energy saving vs no planning [%]"),
