@@ -31,7 +31,7 @@ planner:
   v_max_mps: 20.0            # cap on planned speed; the lane speed limit also applies (SUMO lane maxSpeed)
   w_speed: 0.02              # weight on (v - v_des)^2 relative to a^2 [1/s^2]
   w_jerk: 0.5                # weight on jerk^2 relative to a^2 [s^2]
-  w_slack: 1000.0            # penalty on window-constraint slack [per m^2]; large = hard constraint
+  w_slack: 1000.0            # penalty on window-constraint slack [per m and per m^2]; large = hard constraint (schema: >= 10)
   stop_gap_m: 1.0            # plan to stop this far before the stop line when no window is reachable
   v_crawl_min_mps: 5.0       # a window needing a lower mean approach speed is not "reachable": stop (= SUMO glosa.min-speed default)
   max_window_tries: 4        # later windows tried per plan when one is infeasible
