@@ -103,11 +103,19 @@ known_misses:
     of the run's trajectory), 64 s in bin 7. The bin-7 half of the band (C saves less than B: 7.77
     vs 8.89 %) holds.
   R4: >-
-    Not re-measured since the eco trips changed (issue 18): R3 now passes (II saves 7.23 / 8.37 % over I,
-    raw; the eco trips take 385 / 369 s against the normal trips' 384 / 378 s). The previous miss (III
-    19.71 / 24.58 % over II) came from II, the baseline on eco trips 21-26 % longer than the normal
-    ones; that cause is gone, so this entry stays only until claims.csv is regenerated: remove it if R4
-    passes, else replace it with the new analysis.
+    III saves 16.46 / 10.10 % over II (mean 13.28 %, raw) instead of 1-5 %. The eco trips are no longer
+    long (R3 passes: 385 / 369 s against the normal trips' 384 / 378 s), so the gap is the baseline's:
+    against the DP optimum of the same eco trips (runs bin7/8-eco-dp, raw) II is 22.3 / 17.6 % above it
+    with the engine on 69 / 58 % of the trip (DP 26 / 25 %) and T_cl held at 49.4-51.6 / 48.6-52.6 C,
+    III 2.1 / 5.7 % above it. The cause is R1's: the paper's thermal rule (T_cl <= 50 C starts the
+    warm-up mode) keeps firing at -7 C with the cabin heated, which the paper's baseline did not pay.
+  R9: >-
+    IV saves 21.35 / 17.69 % over I (mean 19.52 %, raw) instead of 8-16 %. It compounds the two gains
+    measured against the rule baseline: eco-driving (II vs I 7.23 / 8.37 %, R3) and the MPC's over the
+    rule (R1, R4). Against the DP optima (raw) I is 17.2 / 14.2 % above the normal trips' optimum and
+    IV 3.7 / 5.6 % above the eco trips', which is itself 11.1 / 11.0 % below the normal trips' (74.79
+    vs 84.09 g, 80.14 vs 90.07 g). Hypothesis: the excess over the band is the baseline's thermal-rule
+    overhead (R1), which inflates every saving measured against case I.
   R5: >-
     IV uses more fuel than III in both bins, as the paper says (+1.07 / +3.06 %; corrected +1.07 /
     +2.83 %), but the penalty is larger in bin 8, against the paper. The bin-8 forecast puts the eco
