@@ -86,22 +86,14 @@ case_free_claims: [R11, R12, R13]
 # (all 16 runs end within +-1 % SOC); corrected values in brackets.
 known_misses:
   R1: >-
-    B saves 8.89 / 11.91 % (7.86 / 10.67 %) in bins 7 / 8 instead of 1-6 %. Against the DP optimum of
-    the same trips (optimum_gap.csv, raw) the baseline A is 10.8 / 14.4 % above it and B 1.0 / 0.8 %;
-    A-ECMS, non-predictive with the same thermal rule, is 14.1 / 18.7 % above it. The rule runs hold
-    T_cl at 49.4-52.7 C (summary.csv t_cl_min_c / t_cl_max_c) with the engine on 52 / 54 % of the
-    trip, because the paper's thermal rule (T_cl <= 50 C starts the warm-up mode) keeps firing at
-    -7 C with the cabin heated; the DP lets T_cl fall to 47.9 / 46.5 C with the engine on 28 / 27 %,
-    B to 47.9 / 45.4 C with 30 / 27 %. So the baseline pays for holding the coolant at 50 C, which the
-    heater core (52.3 W/K x (T_cl + 7 C), capped at the cabin's 3.49 kW) drains; the paper's baseline
-    was within about 3 % of its MPC, ours is not.
-  R2: >-
-    Bin 8: C saves 10.83 % vs B's 11.91 % (9.62 vs 10.67 %), 1.1 points apart against the band's 0.7;
-    both end at SOC 0.596. On corrected fuel the estimated long-range preview puts C 1.15 % above the
-    DP optimum and B at it (-0.02 %, optimum_gap.csv). The bin-8 forecast ends the normal trip late:
-    the predicted trip end is 121 s after the true one (median over the trip's solves, mpc_t_end_pred_s
-    of the run's trajectory), 64 s in bin 7. The bin-7 half of the band (C saves less than B: 7.77
-    vs 8.89 %) holds.
+    B saves 13.49 / 9.72 % (12.16 / 8.09 %) in bins 7 / 8 instead of 1-6 %. Against the DP optimum of
+    the same trips (runs bin7/8-normal-dp, raw) the baseline A is 17.2 / 14.2 % above it and B 1.4 /
+    3.1 %; A-ECMS, non-predictive with the same thermal rule, is 19.5 / 18.5 % above it. The rule runs
+    hold T_cl at 49.5-52.5 / 49.4-53.4 C (summary.csv t_cl_min_c / t_cl_max_c) with the engine on 64 /
+    59 % of the trip, because the paper's thermal rule (T_cl <= 50 C starts the warm-up mode) keeps
+    firing at -7 C with the cabin heated; the DP runs the engine 28 / 29 % of the trip. So the baseline
+    pays for holding the coolant at 50 C, which the heater core (52.3 W/K x (T_cl + 7 C), capped at the
+    cabin's 3.49 kW) drains; the paper's baseline was within about 3 % of its MPC, ours is not.
   R4: >-
     III saves 16.46 / 10.10 % over II (mean 13.28 %, raw) instead of 1-5 %. The eco trips are no longer
     long (R3 passes: 385 / 369 s against the normal trips' 384 / 378 s), so the gap is the baseline's:
@@ -117,13 +109,22 @@ known_misses:
     vs 84.09 g, 80.14 vs 90.07 g). Hypothesis: the excess over the band is the baseline's thermal-rule
     overhead (R1), which inflates every saving measured against case I.
   R5: >-
-    IV uses more fuel than III in both bins, as the paper says (+1.07 / +3.06 %; corrected +1.07 /
-    +2.83 %), but the penalty is larger in bin 8, against the paper. The bin-8 forecast puts the eco
-    trip's end 81 s after the true end (median over the trip's solves, mpc_t_end_pred_s of
-    bin8-eco-mpc-estimated-hr5's trajectory; bin 7's: 1 s), so IV plans a longer trip than it drives
-    and charges for it. The paper's bins 7 / 8 penalties (+1.5 / +0.3 %) come from VISSIM's traffic and
-    its CV data; ours from SUMO's corridor (issue 11), whose bin-8 arrivals at the first signal are not
-    the paper's.
+    IV uses more fuel than III in bin 7 (+1.48 %) but 0.07 % less in bin 8 (84.67 vs 84.73 g, H_r 5),
+    so "IV above III in every bin" fails by 0.06 g; the larger penalty is bin 7's, as in the paper.
+    Both bin-8 MPC runs sit 5.6-5.7 % above the DP optimum of that eco trip (80.14 g) against 2.1-3.7 %
+    in bin 7: hypothesis, the bin-8 eco trip's MPC is far enough from the optimum that the exact
+    preview's advantage is below the MPC's own suboptimality.
+  R8: >-
+    Bin 8: |IV - III| 0.06 g at H_r 5 -> 1.29 g at H_r 20; IV (estimated preview) uses less than III
+    (exact) at H_r 20 (82.78 vs 84.07 g). Bin 7 follows the paper (1.13 -> 0.62 g). At H_r 5 the two
+    bin-8 runs coincide (R5); III at H_r 20 is still 4.9 % above the DP optimum (80.14 g): hypothesis,
+    as in R5, the bin-8 eco trip's MPC suboptimality exceeds the preview's effect.
+  R11: >-
+    The four bin-8 eco MPC runs leave T_cat 1.37 C below its 250 C bound for 3 s at the trip start: the
+    trip starts with T_cat exactly at the bound (T_cat0 = 250 C) while braking from 18 m/s with the engine
+    off (regeneration), the catalyst cools 0.46 C/s, and the MPC starts the engine at t = 3 s
+    (trajectory of bin8-eco-mpc-exact-hr5); the same 1.369 C / 3 s in every preview, so it is the first
+    steps' decision, not the preview's. No other T or SOC excess.
 
 # (b) regression against our own committed reference (tests/reference/*.csv), per column:
 # relative tolerance on |ours - reference| / |reference|, plus an absolute floor
