@@ -91,46 +91,45 @@ known_misses:
   # figures are the 2026-12-15 analysis (eco_comparison.csv did not move: same traffic). R5 passes
   # now (IV above III by +0.58 / +0.48 %, larger in bin 7) and has no entry.
   R1: >-
-    B saves 8.11 / 11.60 % (6.80 / 10.49 %) in bins 7 / 8 instead of 1-6 %. Against the DP optimum of
-    the same trips (raw fuel) the baseline A is 13.4 / 15.0 % above it and B 4.2 / 1.7 %; A-ECMS,
-    non-predictive with the same thermal rule, is 14.4 / 19.2 % above it. The rule runs hold T_cl at
-    49.5-53.1 C (summary.json t_cl_min_c / t_cl_max_c) with the engine on 55 / 55 % of the trip,
-    because the paper's thermal rule (T_cl <= 50 C starts the warm-up mode) keeps firing at -7 C
-    with the cabin heated; the DP lets T_cl fall to 48.3 / 46.6 C with the engine on 28 / 27 %, B to
-    47.9 / 45.1 C with 31 / 26 %. So the baseline pays for holding the coolant at 50 C, which the
-    heater core (52.3 W/K x (T_cl + 7 C), capped at the cabin's 3.49 kW) drains; the paper's baseline
-    was within about 3 % of its MPC, ours is not. In bin 7 the exact-preview MPC pre-heats (SOC
-    0.60 -> 0.75 and T_cl to 60.9 C by 109-123 s, trajectory.parquet) and ends 4.2 % above the DP,
-    more than the estimated preview C (2.6 %); hypothesis: it heats past what the 359 s trip needs.
-  R2: >-
-    Bin 8: C saves 11.32 % vs B's 11.60 % (10.07 vs 10.49 %), 0.28 points apart: that half of the band
-    (0.7 points) now holds. Bin 7: C saves 9.51 % vs B's 8.11 % (7.94 vs 6.80 %), so the half "C saves
-    less than B in bin 7" misses: B is 4.2 % above the DP optimum of the trip, C 2.6 % (raw; R1 says
-    why B's pre-heating overshoots). The forecast still ends the trips late: the predicted trip end
-    is 64 / 122 s after the true one in bins 7 / 8 (median over the trip's solves, mpc_t_end_pred_s
-    of bin{7,8}-normal-mpc-estimated-hr5's trajectory).
-  R3: >-
-    Eco-driving (rule-based) costs 5.13 / 6.37 % (5.30 / 6.47 %) instead of saving 5-15 % (II 105.64 /
-    97.82 g vs I 100.49 / 91.96 g, engine on 69 / 75 % of the eco trips; the rest is the 2026-12-15 analysis). The eco
-    egos drive their plans (SUMO held the command below in 0.44 / 0.45 % of steps,
-    eco_following_egos.csv) but their trips take 452 / 448 s instead of 359 / 370 s (+25.9 / +21.1 %,
-    eco_comparison.csv) for a traction saving of -0.8 / +11.5 %; over the 50 eco vehicles traction
-    falls 3.3 % and travel time rises 33.4 % (stops 1.46 -> 0.78 per trip). The eco trips are cheaper
-    at best: their DP optimum is 4.9 / 7.2 % below the normal trips' (83.9 vs 88.2 g, 73.9 vs 79.6 g,
-    optimum_gap.csv). The baseline spends the extra trip time holding T_cl above 50 C at -7 C with the
-    cabin heated: engine on 70 / 77 % of the eco trips vs 52 / 54 % of the normal ones (summary.csv).
-    The slow eco trips come from the leader-aware planner (issue 11), which keeps a time gap to the
-    V2V-predicted leader and then misses greens behind slower vehicles: an open planner weakness.
+    B saves 13.49 / 9.72 % (12.16 / 8.09 %) in bins 7 / 8 instead of 1-6 %. Against the DP optimum of
+    the same trips (runs bin7/8-normal-dp, raw) the baseline A is 17.2 / 14.2 % above it and B 1.4 /
+    3.1 %; A-ECMS, non-predictive with the same thermal rule, is 19.5 / 18.5 % above it. The rule runs
+    hold T_cl at 49.5-52.5 / 49.4-53.4 C (summary.csv t_cl_min_c / t_cl_max_c) with the engine on 64 /
+    59 % of the trip, because the paper's thermal rule (T_cl <= 50 C starts the warm-up mode) keeps
+    firing at -7 C with the cabin heated; the DP runs the engine 28 / 29 % of the trip. So the baseline
+    pays for holding the coolant at 50 C, which the heater core (52.3 W/K x (T_cl + 7 C), capped at the
+    cabin's 3.49 kW) drains; the paper's baseline was within about 3 % of its MPC, ours is not.
   R4: >-
-    III saves 18.59 / 22.28 % over II (mean 20.44 %, raw) instead of 1-5 %: II is the baseline on the
-    long eco trips (R3), which holds T_cl above 50 C through their extra time (engine on 69 / 75 %);
-    III (MPC, exact preview) runs the engine 0.24 / 0.22 of those trips at H_r 5 (summary.csv).
+    III saves 16.46 / 10.10 % over II (mean 13.28 %, raw) instead of 1-5 %. The eco trips are no longer
+    long (R3 passes: 385 / 369 s against the normal trips' 384 / 378 s), so the gap is the baseline's:
+    against the DP optimum of the same eco trips (runs bin7/8-eco-dp, raw) II is 22.3 / 17.6 % above it
+    with the engine on 69 / 58 % of the trip (DP 26 / 25 %) and T_cl held at 49.4-51.6 / 48.6-52.6 C,
+    III 2.1 / 5.7 % above it. The cause is R1's: the paper's thermal rule (T_cl <= 50 C starts the
+    warm-up mode) keeps firing at -7 C with the cabin heated, which the paper's baseline did not pay.
+  R9: >-
+    IV saves 21.35 / 17.69 % over I (mean 19.52 %, raw) instead of 8-16 %. It compounds the two gains
+    measured against the rule baseline: eco-driving (II vs I 7.23 / 8.37 %, R3) and the MPC's over the
+    rule (R1, R4). Against the DP optima (raw) I is 17.2 / 14.2 % above the normal trips' optimum and
+    IV 3.7 / 5.6 % above the eco trips', which is itself 11.1 / 11.0 % below the normal trips' (74.79
+    vs 84.09 g, 80.14 vs 90.07 g). Hypothesis: the excess over the band is the baseline's thermal-rule
+    overhead (R1), which inflates every saving measured against case I.
+  R5: >-
+    IV uses more fuel than III in bin 7 (+1.48 %) but 0.07 % less in bin 8 (84.67 vs 84.73 g, H_r 5),
+    so "IV above III in every bin" fails by 0.06 g; the larger penalty is bin 7's, as in the paper.
+    Both bin-8 MPC runs sit 5.6-5.7 % above the DP optimum of that eco trip (80.14 g) against 2.1-3.7 %
+    in bin 7: hypothesis, the bin-8 eco trip's MPC is far enough from the optimum that the exact
+    preview's advantage is below the MPC's own suboptimality.
   R8: >-
-    Bin 7: |IV - III| 0.50 g at H_r 5 -> 0.29 g at H_r 20, as the paper says; bin 8: 0.36 -> 0.44 g
-    (corrected 0.53 -> 0.76 g), against it. The bin-8 differences are 0.5-0.6 % of the trip's fuel
-    (III 76.02 / 75.09 g, IV 76.39 / 75.53 g, summary.csv). Hypothesis: the bin-8 forecast ends the
-    eco trip late (R2: its normal trip's predicted end is 122 s late), and a longer H_r carries more
-    of that wrong trip end into IV's plan; not checked against the trajectories.
+    Bin 8: |IV - III| 0.06 g at H_r 5 -> 1.29 g at H_r 20; IV (estimated preview) uses less than III
+    (exact) at H_r 20 (82.78 vs 84.07 g). Bin 7 follows the paper (1.13 -> 0.62 g). At H_r 5 the two
+    bin-8 runs coincide (R5); III at H_r 20 is still 4.9 % above the DP optimum (80.14 g): hypothesis,
+    as in R5, the bin-8 eco trip's MPC suboptimality exceeds the preview's effect.
+  R11: >-
+    The four bin-8 eco MPC runs leave T_cat 1.37 C below its 250 C bound for 3 s at the trip start: the
+    trip starts with T_cat exactly at the bound (T_cat0 = 250 C) while braking from 18 m/s with the engine
+    off (regeneration), the catalyst cools 0.46 C/s, and the MPC starts the engine at t = 3 s
+    (trajectory of bin8-eco-mpc-exact-hr5); the same 1.369 C / 3 s in every preview, so it is the first
+    steps' decision, not the preview's. No other T or SOC excess.
 
 # (b) regression against our own committed reference (tests/reference/*.csv), per column:
 # relative tolerance on |ours - reference| / |reference|, plus an absolute floor
