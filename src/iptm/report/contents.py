@@ -108,6 +108,8 @@ ENTRIES: tuple[Entry, ...] = (
           "Queue estimator against SUMO's queue output"),
     Entry("eco_following.csv", "table", ECO, "eco_following", "eco following",
           "Eco vehicles behind their leaders: held below command, plan error, smoothness"),
+    Entry("eco_leader_error.csv", "table", ECO, "eco_leader_error", "leader model error",
+          "The eco planner's leader prediction against the recorded leaders at 5, 10 and 20 s"),
     Entry("eco_following_egos.csv", "table", ECO, "eco_following_egos", "eco egos' following",
           "The ego counterfactuals' following and the MPC's eco short-range preview error"),
     Entry("catalyst_validation.csv", "table", CATALYST, "catalyst_validation", "Table 1",
