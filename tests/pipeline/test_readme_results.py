@@ -108,3 +108,14 @@ def test_the_repository_readme_holds_the_generated_blocks():
     """The README shows its results only through generated blocks (the check compares them)."""
     names = set(rd.blocks((REPO / "README.md").read_text()))
     assert {"reproduction_status", "optimum_gap", "plant_calibration"} <= names
+
+
+def test_convergence_block_pairs_default_and_refined():
+    """One row per trip: the default grid's fuel beside the refined one's, the refined grid's change
+    (by hand: (84.3066 - 84.3816) / 84.3816 = -0.0889 %) and V_0 - policy of the default."""
+    conv = pd.DataFrame({"trip": ["bin7", "bin7"], "drive": ["eco", "eco"], "level": ["default", "refined"],
+                         "grid": ["201x16x23", "303x23x34"], "fuel_g": [84.3816, 84.3066],
+                         "value_gap_g": [0.2586, 0.1704], "dfuel_pct": [0.0, -0.0889], "cpu_s": [65.9, 221.7]})
+    block = rd.optimum_convergence(conv)
+    assert "| bin7 eco | 201x16x23 / 303x23x34 | 84.38 / 84.31 | -0.089 % | 0.259 |" in block
+    assert "65.9" not in block                                  # the machine's CPU stays in the table

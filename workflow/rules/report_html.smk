@@ -54,6 +54,7 @@ rule readme_results:
     input:
         claims=rules.claims_table.output.csv,
         gap=rules.optimum_gap.output.csv,
+        convergence=rules.optimum_convergence.output.csv,
         calibration=rules.plant_calibration.output.table,
         tolerances=TOLERANCES,
         stats=[STATS_OUT["stats"]] if STATS_ON else [],

@@ -15,6 +15,7 @@ inp, out = snakemake.input, snakemake.output  # noqa: F821
 tol = yaml.safe_load(Path(inp.tolerances).read_text())
 blocks = {"reproduction_status": readme.reproduction_status(pd.read_csv(inp.claims), tol),
           "optimum_gap": readme.optimum_gap(pd.read_csv(inp.gap)),
+          "optimum_convergence": readme.optimum_convergence(pd.read_csv(inp.convergence)),
           "plant_calibration": readme.plant_calibration(pd.read_csv(inp.calibration))}
 if inp.stats:
     blocks["stats_savings"] = readme.stats_savings(pd.read_csv(inp.stats[0]))

@@ -103,6 +103,20 @@ def optimum_gap(gap: pd.DataFrame) -> str:
             + _table(["controller", "runs", "raw", "SOC-corrected"], rows))
 
 
+def optimum_convergence(conv: pd.DataFrame) -> str:
+    """The DP's default grid against its refinement on every trip (CPU and memory stay in the
+    table: they are the machine's)."""
+    rows = []
+    for (trip, drive), x in conv.groupby(["trip", "drive"], sort=False):
+        d, r = x[x.level == "default"].iloc[0], x[x.level != "default"].iloc[-1]
+        rows.append([f"{trip} {drive}", f"{d.grid} / {r.grid}", f"{d.fuel_g:.2f} / {r.fuel_g:.2f}",
+                     f"{r.dfuel_pct:+.3f} %", f"{d.value_gap_g:.3f}"])
+    return ("`results/tables/optimum_convergence.csv` (CPU and memory per DP there): the default grid "
+            "against the refined one (`dp.check_refine`).\n\n"
+            + _table(["trip", "grid default / refined", "fuel g", "refined vs default",
+                      "V_0 - policy g (default)"], rows))
+
+
 def plant_calibration(table: pd.DataFrame) -> str:
     """The calibration's targets: ours against the public value, residual and verdict (the table
     `iptm.sim.calibrate` prints and fits on)."""
