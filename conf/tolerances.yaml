@@ -76,60 +76,54 @@ benchmark_claims: [R12]
 case_free_claims: [R11, R12, R13]
 
 # claim id -> analysis of why a faithful implementation misses the band. Measured on the paper
-# config (traffic=plymouth, sweep=paper, seed 0), 2026-12-15, after issues 10-14 (winter plant with
-# heater core, EHR and cold-oil alpha; warm-up baseline; PM-peak corridor with two-way timing and
-# leader-aware eco plans; DP optimum and A-ECMS; compiled MPC with the trip-anchored long horizon
-# and its hull engine model near). Every number is in
-# results/tables/{claims,summary,optimum_gap,eco_comparison,eco_following_egos,mpc_spread}.csv
-# after `snakemake -j2 all` (mpc_spread.csv: `snakemake -j1 spread`). Nothing was tuned toward the
-# bands; these stay visible in claims.csv with verdict `miss`. Every pair is compared on raw fuel
-# (all 16 runs end within +-1 % SOC); corrected values in brackets.
+# config (traffic=plymouth, sweep=paper, seed 0): the 2016 Prius plant with its fitted cold engine
+# and production warm-up baseline, the corridor that serves its demand and the eco planner that
+# times the greens, the converged DP and the common +-0.3 % terminal window. Every number is in
+# results/tables/{claims,summary,optimum_gap}.csv or results/runs/<run_id>/ after
+# `snakemake -j2 all`. Nothing was tuned toward the bands; these stay visible in claims.csv with
+# verdict `miss`. Every pair is compared on raw fuel (all runs end within the +-0.3 % window,
+# optimum_gap.csv in_window); corrected values in brackets.
 known_misses:
-  # R1-R4 and R8 re-measured 2026-12-17 on issue 19's plant (2016 Prius, fitted cold engine,
-  # production warm-up baseline): results/tables/{claims,summary}.csv and results/runs/*/ of
-  # `snakemake -j1 all`. R3 and R4 give the new headline numbers; their supporting eco-trip
-  # figures are the 2026-12-15 analysis (eco_comparison.csv did not move: same traffic). R5 passes
-  # now (IV above III by +0.58 / +0.48 %, larger in bin 7) and has no entry.
   R1: >-
-    B saves 13.49 / 9.72 % (12.16 / 8.09 %) in bins 7 / 8 instead of 1-6 %. Against the DP optimum of
-    the same trips (runs bin7/8-normal-dp, raw) the baseline A is 17.2 / 14.2 % above it and B 1.4 /
-    3.1 %; A-ECMS, non-predictive with the same thermal rule, is 19.5 / 18.5 % above it. The rule runs
-    hold T_cl at 49.5-52.5 / 49.4-53.4 C (summary.csv t_cl_min_c / t_cl_max_c) with the engine on 64 /
-    59 % of the trip, because the paper's thermal rule (T_cl <= 50 C starts the warm-up mode) keeps
-    firing at -7 C with the cabin heated; the DP runs the engine 28 / 29 % of the trip. So the baseline
-    pays for holding the coolant at 50 C, which the heater core (52.3 W/K x (T_cl + 7 C), capped at the
-    cabin's 3.49 kW) drains; the paper's baseline was within about 3 % of its MPC, ours is not.
+    B saves 12.86 / 11.62 % (12.44 / 11.02 %) in bins 7 / 8 instead of 1-6 %. Against the DP optimum
+    of the same trips (optimum_gap.csv, raw) B is only 0.67 / 0.38 % above it, the rule-based
+    baseline A 15.5 / 13.6 %: the miss is the baseline's, not the MPC's. A runs the engine 61 / 59 % of
+    the trip and holds T_cl at 49.6-52.3 / 49.5-53.7 C (summary.csv), because the paper's thermal rule
+    (T_cl <= 50 C starts the warm-up mode) keeps firing at -7 C with the cabin heated (heater core
+    52.3 W/K x (T_cl + 7 C), capped at 3.49 kW); the DP lets T_cl fall to 46.0 / 46.7 C with the
+    engine on 28 / 29 %. The paper's baseline was within about 3 % of its MPC; ours holds the coolant
+    at the rule's threshold against a heater load the paper's vehicle data may not include
+    (hypothesis: the paper's cabin heating was lighter or absent).
+  R2: >-
+    Bin 7: C saves 11.68 % vs B's 12.86 %, "C saves less than B" holds; bin 8: C 9.87 % vs B 11.62 %,
+    1.75 points apart instead of <= 0.7. Against the DP (optimum_gap.csv, raw) C is 2.04 / 2.37 % above
+    the optimum, B 0.67 / 0.38 %. The estimated forecast ends the trip late: the MPC's predicted trip
+    end (median of mpc_t_end_pred_s over the trip's solves, trajectory.parquet of
+    bin{7,8}-normal-mpc-estimated-hr5) is 457 / 470 s against the true 384 / 378 s, 73 / 92 s late in
+    bins 7 / 8, so the plan spreads engine work over time the trip does not have; bin 8's later end
+    costs more. The forecast is the bin's mean CV profile (SPEC); with our corridor's bins 7 and 8 its
+    end is later than these egos' (hypothesis: the egos are faster than their bin's mean).
   R4: >-
-    III saves 16.46 / 10.10 % over II (mean 13.28 %, raw) instead of 1-5 %. The eco trips are no longer
-    long (R3 passes: 385 / 369 s against the normal trips' 384 / 378 s), so the gap is the baseline's:
-    against the DP optimum of the same eco trips (runs bin7/8-eco-dp, raw) II is 22.3 / 17.6 % above it
-    with the engine on 69 / 58 % of the trip (DP 26 / 25 %) and T_cl held at 49.4-51.6 / 48.6-52.6 C,
-    III 2.1 / 5.7 % above it. The cause is R1's: the paper's thermal rule (T_cl <= 50 C starts the
-    warm-up mode) keeps firing at -7 C with the cabin heated, which the paper's baseline did not pay.
-  R9: >-
-    IV saves 21.35 / 17.69 % over I (mean 19.52 %, raw) instead of 8-16 %. It compounds the two gains
-    measured against the rule baseline: eco-driving (II vs I 7.23 / 8.37 %, R3) and the MPC's over the
-    rule (R1, R4). Against the DP optima (raw) I is 17.2 / 14.2 % above the normal trips' optimum and
-    IV 3.7 / 5.6 % above the eco trips', which is itself 11.1 / 11.0 % below the normal trips' (74.79
-    vs 84.09 g, 80.14 vs 90.07 g). Hypothesis: the excess over the band is the baseline's thermal-rule
-    overhead (R1), which inflates every saving measured against case I.
+    III saves 17.81 / 13.95 % over II (mean 15.88 %, raw) instead of 1-5 %. II is the rule baseline on
+    the eco trips, 22.5 / 16.7 % above their DP optimum with the engine on 69 / 60 % of the trip; III
+    is 0.71 / 0.40 % above it (optimum_gap.csv). The cause is R1's: the baseline's thermal rule, not
+    the MPC, sets the saving.
   R5: >-
-    IV uses more fuel than III in bin 7 (+1.48 %) but 0.07 % less in bin 8 (84.67 vs 84.73 g, H_r 5),
-    so "IV above III in every bin" fails by 0.06 g; the larger penalty is bin 7's, as in the paper.
-    Both bin-8 MPC runs sit 5.6-5.7 % above the DP optimum of that eco trip (80.14 g) against 2.1-3.7 %
-    in bin 7: hypothesis, the bin-8 eco trip's MPC is far enough from the optimum that the exact
-    preview's advantage is below the MPC's own suboptimality.
-  R8: >-
-    Bin 8: |IV - III| 0.06 g at H_r 5 -> 1.29 g at H_r 20; IV (estimated preview) uses less than III
-    (exact) at H_r 20 (82.78 vs 84.07 g). Bin 7 follows the paper (1.13 -> 0.62 g). At H_r 5 the two
-    bin-8 runs coincide (R5); III at H_r 20 is still 4.9 % above the DP optimum (80.14 g): hypothesis,
-    as in R5, the bin-8 eco trip's MPC suboptimality exceeds the preview's effect.
+    IV uses more fuel than III in both bins (+2.06 / +4.53 %), so the sign holds, but the larger
+    penalty is bin 8's, not bin 7's. IV (estimated preview) is 2.79 / 4.95 % above the eco trips' DP
+    optimum against III's 0.71 / 0.40 %; the forecast's trip end is 501 s for bin 8's 369 s eco trip
+    (median mpc_t_end_pred_s of bin8-eco-mpc-estimated-hr5), 132 s late, the same late-end effect as
+    R2, larger in bin 8.
+  R9: >-
+    IV saves 20.66 / 17.78 % over I (mean 19.22 %, raw) instead of 8-16 %. It compounds eco-driving
+    (II vs I 5.43 / 8.59 %, R3, within its band) with the MPC's saving over the rule baseline, which
+    carries the baseline's thermal-rule overhead (R1, R4: I is 15.5 / 13.6 % above its DP optimum).
   R11: >-
-    The four bin-8 eco MPC runs leave T_cat 1.37 C below its 250 C bound for 3 s at the trip start: the
-    trip starts with T_cat exactly at the bound (T_cat0 = 250 C) while braking from 18 m/s with the engine
-    off (regeneration), the catalyst cools 0.46 C/s, and the MPC starts the engine at t = 3 s
-    (trajectory of bin8-eco-mpc-exact-hr5); the same 1.369 C / 3 s in every preview, so it is the first
-    steps' decision, not the preview's. No other T or SOC excess.
+    The bin-8 eco MPC runs leave T_cat 1.37 C below its 250 C bound (t_cat_min_c 248.63, summary.csv)
+    at the trip start: the trip starts with T_cat exactly at the bound (T_cat0 = 250 C) while braking
+    engine-off, the catalyst cools, and the MPC starts the engine a few seconds in; the same 1.37 C in
+    every preview and horizon, so it is the first steps' decision with the soft bound's penalty, not
+    the preview. SOC stays within its limits and ends within 0.27 % of SOC_init.
 
 # (b) regression against our own committed reference (tests/reference/*.csv), per column:
 # relative tolerance on |ours - reference| / |reference|, plus an absolute floor
