@@ -128,7 +128,9 @@ def test_charge_sustaining_check_fails_on_a_run_outside_the_band():
     assert len(cs) == len(s) and (cs.verdict == "pass").all() and failures == []
     s.loc[s.run_id == "bin7-eco-mpc-exact-hr20", "soc_end"] = 0.6 * 1.011  # 1.1 % high
     s.loc[s.run_id == "bin8-eco-rule", "soc_end"] = 0.6 * 0.991           # 0.9 % low: inside
-    _, failures = run_checks(claims_table(s, load_config(), TOL), s, None, TOL)
+    # R11's band, not its known miss of the paper runs (a T_cat excess): without the entry
+    tol = {**TOL, "known_misses": {k: v for k, v in TOL["known_misses"].items() if k != "R11"}}
+    _, failures = run_checks(claims_table(s, load_config(), tol), s, None, tol)
     # the MPC run also fails R11 (SOC_end within +-1 %); the rule run at -0.9 % passes
     assert [f.split(":")[0] for f in failures] == ["paper band R11", "charge sustaining bin7-eco-mpc-exact-hr20"]
 
