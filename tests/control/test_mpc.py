@@ -97,9 +97,11 @@ def test_solver_failures_fall_back_and_are_counted():
 def test_a_failed_warm_solve_is_retried_from_its_last_iterate():
     """Warm solves cut at 3 iterations fail; the retry from the failed solve's last iterate (a few
     more iterations at a relaxed tolerance) rescues them: no fallback, each retry counted, and a
-    retried step's iterations and time are the sum of its solves."""
-    ov = ["mpc.solver_options.fatrop.max_iter=3", "mpc.fallback.retries=[{start: last, max_iter: 60, tol: 1e-3}]",
-          "mpc.compile.mode=off"]
+    retried step's iterations and time are the sum of its solves. The departure (cold) solve keeps
+    a budget of 20 x 3 = 60 iterations (cold_iter_factor scales the cut max_iter): a
+    cold solve has no retry, and a failed one leaves nothing to warm-start from."""
+    ov = ["mpc.solver_options.fatrop.max_iter=3", "mpc.cold_iter_factor=20",
+          "mpc.fallback.retries=[{start: last, max_iter: 60, tol: 1e-3}]", "mpc.compile.mode=off"]
     r = execute_run(RunSpec("udds", "normal", "mpc", "exact", 5), load_config(ov), _trace(30))
     t = r.trajectory.iloc[:-1]
     retried = t.mpc_retry > 0
@@ -108,7 +110,7 @@ def test_a_failed_warm_solve_is_retried_from_its_last_iterate():
     assert (t.mpc_iter[retried] > 3).all()              # 3 warm iterations + the retry's
     # without the retry the same failures fall back
     r0 = execute_run(RunSpec("udds", "normal", "mpc", "exact", 5),
-                     load_config([*ov[:1], "mpc.fallback.retries=[]", "mpc.compile.mode=off"]), _trace(30))
+                     load_config([*ov[:2], "mpc.fallback.retries=[]", "mpc.compile.mode=off"]), _trace(30))
     assert r0.summary["fallbacks"] > 0
 
 

@@ -71,9 +71,10 @@ def test_reference_change_reruns_the_check_and_its_report_pages(checkout):
 
 
 def test_vehicle_change_reruns_what_uses_the_vehicle(checkout):
-    """vehicle.mass_kg: the runs and everything after them (DP and ECMS runs, gap table), the cycle
-    demo and plant calibration, the catalyst stand-in drives (simulated with the vehicle), and the
-    ego stage with what follows it: the egos are picked and placed by traction energy, which depends
+    """vehicle.mass_kg: the compiled MPC solvers (the vehicle is in their NLP), the runs and
+    everything after them (DP and ECMS runs, gap table, the refined DPs of the convergence check
+    and their table), the cycle demo and plant calibration, the catalyst stand-in drives
+    (simulated with the vehicle), and the ego stage with what follows it: the egos are picked and placed by traction energy, which depends
     on the vehicle, so their eco counterfactuals rerun. Not SUMO's 4 h run, the bins or the eco
     comparison runs (they do not use the vehicle group)."""
     jobs = dry(checkout, overrides=(*SMALL, "vehicle.mass_kg=1700"))
@@ -81,7 +82,8 @@ def test_vehicle_change_reruns_what_uses_the_vehicle(checkout):
         "cycle_baseline": 1, "cycle_figure": 1, "plant_calibration": 1,
         "catalyst_standin_drive": 6, "catalyst_identify": 1, "catalyst_validate": 1, "catalyst_figure": 1,
         "traffic_egos": 1, "eco_ego": 2, "traffic_figures": 1, "eco_figures": 1, "eco_following": 1,
-        "eco_table": 1, "run": 16, "optimum_run": 8, "optimum_gap": 1, "summary_table": 1,
+        "eco_table": 1, "mpc_compile": 1, "run": 16, "optimum_run": 8, "optimum_gap": 1,
+        "optimum_refine": 4, "optimum_convergence": 1, "summary_table": 1,
         "claims_table": 1, "tolerance_check": 1, "paper_figures": 1, "trajectory_figure": 4,
         "preview_figure": 1, "figure_index": 1, "report_pages": 1, "readme_results": 1, "all": 1,
     }

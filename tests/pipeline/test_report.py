@@ -15,7 +15,9 @@ pytestmark = pytest.mark.slow
 
 
 def _script_var(html: str, name: str):
-    m = re.search(rf'<script id="{name}">\s*var {name} = (.*?);\s*</script>', html, re.S)
+    """The JSON Snakemake's report template assigns to ``var <name>`` in a script element (its id
+    is the name, or the name with a hyphen: ``workflow-desc`` holds ``workflow_desc``)."""
+    m = re.search(rf'<script id="[\w-]+">\s*var {name} = (.*?);\s*</script>', html, re.S)
     assert m, f"no {name} in the report"
     return json.loads(m.group(1))
 

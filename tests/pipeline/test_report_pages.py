@@ -159,3 +159,35 @@ def test_stats_savings_on_each_pairs_basis():
     # the claims read the same mean (R1 over the bin's egos, each on its pair's basis)
     r1 = claims_table(s, cfg, TOL).set_index("claim").loc["R1", "ours"]
     assert r1.startswith(f"bin 7: {r.mean_pct:.2f} %")
+
+
+def _render_rst(text: str) -> str:
+    """Render rst as Snakemake's report does (docutils' html writer), raising on any warning or
+    error docutils would otherwise print into the page (an undefined |substitution|, a link to a
+    target that does not exist)."""
+    from docutils.core import publish_parts
+    return publish_parts(text, writer="html", settings_overrides={"halt_level": 2, "report_level": 2})["html_body"]
+
+
+def test_every_caption_and_the_front_page_render_without_rst_errors():
+    import jinja2
+    from docutils.utils import SystemMessage
+
+    for p in sorted((REPO / CAPTIONS_DIR).glob("*.rst")):
+        try:
+            _render_rst(p.read_text())
+        except SystemMessage as e:
+            pytest.fail(f"{p.name}: {e}")
+    # the front page is a Jinja template over the report's categories (names with colons among them)
+    cats = {type("Category", (), {"name": c, "__lt__": lambda a, b: a.name < b.name})(): {}
+            for c in sorted({e.category for e in ENTRIES})}
+
+    class Snakemake:
+        config = {"results_dir": "results", "overrides": ["traffic=small"]}
+
+    env = jinja2.Environment(autoescape=False)
+    src = env.from_string((REPO / "workflow" / "report" / "workflow.rst").read_text())
+    html = _render_rst(src.render(snakemake=Snakemake, categories=cats, files=[]))
+    for c in cats:
+        assert f">{c.name}</a>" in html   # each category is a link on the front page
+    assert any(":" in c.name for c in cats)
