@@ -16,7 +16,13 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[2]
 SNAKEMAKE = Path(sys.executable).parent / "snakemake"
 RESULTS = "results_small"  # relative to the checkout
-SMALL = ("traffic=small",)
+# the README's small config with the DP at twice conf/dp's spacings (dp.refine 0.5): these tests
+# check the pipeline's mechanics; the DP's grid error is the paper config's to show (its
+# tables/optimum_convergence.csv, made by the test command's `snakemake all check`). At the paper
+# grid the small config's 4 DPs and their 4 refined checks took 1125 of the about 1600 job-seconds
+# of its 14-minute run (2 jobs at a time); at refine 0.5 a trip's DP takes about 19 s instead of
+# 78 s (bin 7 normal, `load_config` + `optimum.convergence.refined_run`)
+SMALL = ("traffic=small", "dp.refine=0.5")
 # what a checkout holds that the workflow reads
 CHECKOUT_PARTS = ("Snakefile", "conf", "workflow", "src", "tests/reference", "profiles")
 

@@ -10,7 +10,7 @@ import pytest
 from iptm.pipeline.tables import CLAIM_COLUMNS, SUMMARY_COLUMNS
 from iptm.sim.plant import TRAJECTORY_COLUMNS
 
-from pipeline_helpers import smk
+from pipeline_helpers import SMALL, smk
 
 pytestmark = pytest.mark.slow
 # the run itself: the session fixtures `checkout` and `res` (tests/pipeline/conftest.py)
@@ -48,7 +48,7 @@ def test_second_run_does_nothing(checkout):
 
 
 def test_mpc_config_change_reruns_mpc_runs_only(checkout):
-    out = smk(checkout, "all", "-n", overrides=("traffic=small", "mpc.penalties.soc_g=123.0"))
+    out = smk(checkout, "all", "-n", overrides=(*SMALL, "mpc.penalties.soc_g=123.0"))
     text = out.stdout
     assert "rule run:" in text and "traffic_simulate" not in text and "eco_ego" not in text
     rerun = set(re.findall(r"wildcards: run_id=([\w.-]+)", text))
