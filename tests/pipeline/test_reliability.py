@@ -74,9 +74,9 @@ def test_vehicle_change_reruns_what_uses_the_vehicle(checkout):
     """vehicle.mass_kg: the compiled MPC solvers (the vehicle is in their NLP), the runs and
     everything after them (DP and ECMS runs, gap table, the refined DPs of the convergence check
     and their table), the cycle demo and plant calibration, the catalyst stand-in drives
-    (simulated with the vehicle), and the ego stage with what follows it: the egos are picked and placed by traction energy, which depends
-    on the vehicle, so their eco counterfactuals rerun. Not SUMO's 4 h run, the bins or the eco
-    comparison runs (they do not use the vehicle group)."""
+    (simulated with the vehicle), and the ego stage with what follows it: the egos are picked and
+    placed by traction energy, which depends on the vehicle, so their eco counterfactuals rerun.
+    Not SUMO's 4 h run, the bins or the eco comparison runs (they do not use the vehicle group)."""
     jobs = dry(checkout, overrides=(*SMALL, "vehicle.mass_kg=1700"))
     assert jobs == {
         "cycle_baseline": 1, "cycle_figure": 1, "plant_calibration": 1,
