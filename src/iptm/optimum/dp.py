@@ -306,15 +306,22 @@ class DPProblem:
         out = np.full((n_layers, ns, nct), np.inf, dt)
         ptr_s = np.arange(0, m_s * ns + 1, m_s)
         rows_all = np.arange(ns)
+        # one CSR object per operator shape, its data and column indices swapped per control and
+        # engine input (the same arrays scipy would hold: the products are bitwise those of a
+        # freshly built matrix); building ~160 matrices a step spent a quarter of the DP's time
+        # in scipy's format checks
+        i32, ind32 = i.astype(np.int32), ind.astype(np.int32)
+        s_op = sp.csr_matrix((w[:, 0].ravel(), i32[:, 0].ravel(), ptr_s), shape=(ns, ns))
+        m_t = sp.csr_matrix((dat[0], ind32[0], ptr_t), shape=(nct, n_col))
         for u in range(nu):
             # SOC first: the rows of V at every state's next SOC (its stencil's nodes)
-            s_op = sp.csr_matrix((w[:, u].ravel(), i[:, u].ravel(), ptr_s), shape=(ns, ns))
+            s_op.data, s_op.indices = w[:, u].ravel(), i32[:, u].ravel()
             a = [s_op @ v for v in v2]                                        # (Ns, Nct) per layer
             qs = inv[:, u]
             groups = [(int(qs[0]), rows_all)] if np.all(qs == qs[0]) else \
                 [(int(q), np.flatnonzero(qs == q)) for q in np.unique(qs)]
             for q, rows in groups:
-                m_t = sp.csr_matrix((dat[q], ind[q], ptr_t), shape=(nct, n_col))
+                m_t.data, m_t.indices = dat[q], ind32[q]
                 w1 = (m_t @ a[-1][rows].T).T + stage[q]                        # (rows, Nct)
                 extra = pen_s[rows, u][:, None]
                 cand = [w1 + pen_cat[q] + extra]                               # latched layer
