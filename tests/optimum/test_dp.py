@@ -127,13 +127,13 @@ def test_split_backward_step_equals_the_joint_one(t_cat0, kind):
 @pytest.fixture(scope="module")
 def udds_runs(tmp_path_factory):
     """DP, rule-based, A-ECMS and the MPC with exact preview on the first 300 s of UDDS (paper
-    conditions), each through the pipeline's run entry point."""
+    conditions), each through the pipeline's run entry point: controller -> the run's output."""
     cfg = load_config()
     tr = load_cycle("udds").iloc[:301].reset_index(drop=True)
     out = tmp_path_factory.mktemp("runs")
     specs = [RunSpec("udds", "normal", "dp"), RunSpec("udds", "normal", "rule"),
              RunSpec("udds", "normal", "ecms"), RunSpec("udds", "normal", "mpc", "exact", 5)]
-    return {sp.controller: execute_run(sp, cfg, tr, out_dir=out / sp.run_id).summary for sp in specs}
+    return {sp.controller: execute_run(sp, cfg, tr, out_dir=out / sp.run_id) for sp in specs}
 
 
 # the optimum's change between the last two grid refinements (benchmarks/dp_optimum.py, README)
@@ -141,10 +141,11 @@ GRID_TOL = 0.003
 
 
 def test_dp_is_feasible_and_below_every_controller(udds_runs):
-    dp = udds_runs["dp"]
+    dp = udds_runs["dp"].summary
     assert dp["violations"] == []
     tol = 0.01 * dp["soc_init"]
-    for name, r in udds_runs.items():
+    for name, out in udds_runs.items():
+        r = out.summary
         if name == "dp":
             continue
         if abs(r["soc_end"] - r["soc_init"]) <= tol and not r["violations"]:
@@ -153,15 +154,12 @@ def test_dp_is_feasible_and_below_every_controller(udds_runs):
 
 
 
-def test_policy_value_is_the_plant_cost_of_the_driven_trajectory(udds_runs, tmp_path_factory):
+def test_policy_value_is_the_plant_cost_of_the_driven_trajectory(udds_runs):
     """The policy's value (summed by the policy while the plant runs it) equals the fuel of the
     trajectory plus the penalties of its states, recomputed here from the trajectory alone."""
-    dp = udds_runs["dp"]
     cfg = load_config()
     pen, c = cfg["dp"]["penalties"], cfg["constraints"]
-    from iptm.sim.run import RunSpec, execute_run
-    tr = load_cycle("udds").iloc[:301].reset_index(drop=True)
-    r = execute_run(RunSpec("udds", "normal", "dp"), cfg, tr)
+    r = udds_runs["dp"]
     t = r.trajectory
     soc, tcl, tcat = (t[x].to_numpy()[1:] for x in ("soc", "t_cl_c", "t_cat_c"))
     lo, hi = 0.6 - cfg["dp"]["soc_band"], 0.6 + cfg["dp"]["soc_band"]
@@ -172,11 +170,25 @@ def test_policy_value_is_the_plant_cost_of_the_driven_trajectory(udds_runs, tmp_
     cost += pen["soc_end_g"] * max(0.6 - tol - soc[-1], soc[-1] - 0.6 - tol, 0)
     assert r.summary["dp_policy_value_g"] == pytest.approx(cost, rel=1e-9)
     assert r.summary["dp_value_gap_g"] == pytest.approx(r.summary["dp_value0_g"] - cost, rel=1e-9)
-    assert dp["dp_policy_value_g"] == pytest.approx(r.summary["dp_policy_value_g"], rel=1e-12)
+
+
+def test_same_trip_same_value_functions_and_policy():
+    """Determinism: two solves of one trip give bitwise the same value functions and policy run."""
+    cfg, s, d = _setup(["dp.refine=0.4"])
+    v = load_cycle("udds").v_mps.to_numpy()[:60]
+    runs = []
+    for _ in range(2):
+        pb = DPProblem(s.vehicle, s.conditions, s.constraints, s.plant, d, v)
+        sol = pb.solve()
+        res = simulate(s.vehicle, v, s.conditions, s.constraints, DPPolicy(pb, sol), s.plant)
+        runs.append((sol, res.summary))
+    (a, ra), (b, rb) = runs
+    assert all(np.array_equal(x, y) for x, y in zip(a.values, b.values))
+    assert ra["fuel_g"] == rb["fuel_g"] and a.stats["dp_policy_value_g"] == b.stats["dp_policy_value_g"]
 
 
 def test_dp_run_summary_reports_the_grid(udds_runs):
-    dp = udds_runs["dp"]
+    dp = udds_runs["dp"].summary
     # conf/dp: SOC step 0.001 over SOC_0 +- 0.1 (soc_band), the catalyst lit from the start
     assert dp["dp_grid_soc"] == 201 and (dp["dp_soc_grid_min"], dp["dp_soc_grid_max"]) == pytest.approx((0.5, 0.7))
     assert dp["dp_layers"] == 1 and dp["dp_solve_cpu_s"] > 0
