@@ -1,6 +1,6 @@
 """Helpers of the pipeline tests: a copy of the checkout, snakemake calls, dry-run parsing.
 
-The shared run (conftest.py): one small-config pipeline run for the end-to-end and reliability tests.
+The shared run (conftest.py): one pipeline run for the end-to-end and reliability tests (RUN below).
 
 The run happens in a copy of the checkout (its own .snakemake, so the tests' --unlock and
 interrupted runs never touch the developer's), with a results folder relative to it; the copy is
@@ -8,6 +8,7 @@ then moved to another folder, as a user moving a checkout would, and every test 
 """
 from __future__ import annotations
 
+import os
 import shutil
 import subprocess
 import sys
@@ -15,22 +16,31 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[2]
 SNAKEMAKE = Path(sys.executable).parent / "snakemake"
-RESULTS = "results_small"  # relative to the checkout
-# the README's small config with the DP at twice conf/dp's spacings (dp.refine 0.5): these tests
-# check the pipeline's mechanics; the DP's grid error is the paper config's to show (its
-# tables/optimum_convergence.csv, made by the test command's `snakemake all check`). At the paper
-# grid the small config's 4 DPs and their 4 refined checks took 1125 of the about 1600 job-seconds
-# of its 14-minute run (2 jobs at a time); at refine 0.5 a trip's DP takes about 19 s instead of
-# 78 s (bin 7 normal, `load_config` + `optimum.convergence.refined_run`)
-SMALL = ("traffic=small", "dp.refine=0.5")
-# what a checkout holds that the workflow reads
-CHECKOUT_PARTS = ("Snakefile", "conf", "workflow", "src", "tests/reference", "profiles")
+# The run these tests work on (IPTM_TEST_RUN):
+#   small (default): the README's small config with the DP at twice conf/dp's spacings (dp.refine
+#     0.5), run once by the session fixture (about 8 minutes). These tests check the pipeline's
+#     mechanics; the DP's grid error is the paper config's to show (its
+#     tables/optimum_convergence.csv). At the paper grid the small config's 4 DPs and their 4
+#     refined checks took 1125 of the about 1600 job-seconds of its 14-minute run.
+#   paper: the paper config's own run in results/ of the checkout IPTM_TEST_CHECKOUT, copied. The
+#     test command (tools/test.sh) has just made it with `snakemake all check`; running the small
+#     config as well would add its 8 minutes for the same rules and code paths.
+RUNS = {"small": ("results_small", ("traffic=small", "dp.refine=0.5"), "small"),
+        "paper": ("results", (), "plymouth")}
+RUN = os.environ.get("IPTM_TEST_RUN", "small")
+if RUN not in RUNS:
+    raise ValueError(f"IPTM_TEST_RUN={RUN!r}: allowed are {sorted(RUNS)}")
+RESULTS, OVERRIDES, _TRAFFIC = RUNS[RUN]   # results folder (relative to the checkout), Hydra overrides
+REFERENCE = f"tests/reference/summary_{_TRAFFIC}_paper.csv"   # the run's regression reference
+# what a checkout holds that the workflow reads (README.md: the paper config checks its generated blocks)
+CHECKOUT_PARTS = ("Snakefile", "conf", "workflow", "src", "tests/reference", "profiles", "README.md")
 
 
-def copy_checkout(dest: Path) -> Path:
+def copy_checkout(dest: Path, src_root: Path = REPO, parts=CHECKOUT_PARTS) -> Path:
+    """Copy what a checkout holds (``parts`` of ``src_root``; mtimes kept) to ``dest``."""
     ignore = shutil.ignore_patterns("__pycache__", "*.egg-info", ".snakemake")
-    for part in CHECKOUT_PARTS:
-        src, dst = REPO / part, dest / part
+    for part in parts:
+        src, dst = src_root / part, dest / part
         dst.parent.mkdir(parents=True, exist_ok=True)
         if src.is_dir():
             shutil.copytree(src, dst, symlinks=True, ignore=ignore)  # copy2: mtimes kept
@@ -39,7 +49,7 @@ def copy_checkout(dest: Path) -> Path:
     return dest
 
 
-def smk(cwd: Path, *args: str, res: str = RESULTS, overrides=SMALL, check: bool = True,
+def smk(cwd: Path, *args: str, res: str = RESULTS, overrides=OVERRIDES, check: bool = True,
         jobs: str = "-j2") -> subprocess.CompletedProcess:
     ov = "overrides=[" + ",".join(f'"{o}"' for o in overrides) + "]"
     # targets and flags first: --config takes every following argument as a key=value pair

@@ -1,5 +1,6 @@
-"""End to end: the whole pipeline on the small traffic config (the same rules and code paths as
-the paper's run, 25 min of demand), then caching, invalidation and the tolerance check."""
+"""End to end: the whole pipeline (the small traffic config, 25 min of demand, with the same rules
+and code paths as the paper's run; or the paper's run itself: RUN in pipeline_helpers), then
+caching, invalidation and the tolerance check."""
 import json
 import re
 import shutil
@@ -10,7 +11,7 @@ import pytest
 from iptm.pipeline.tables import CLAIM_COLUMNS, SUMMARY_COLUMNS
 from iptm.sim.plant import TRAJECTORY_COLUMNS
 
-from pipeline_helpers import SMALL, smk
+from pipeline_helpers import OVERRIDES, REFERENCE, smk
 
 pytestmark = pytest.mark.slow
 # the run itself: the session fixtures `checkout` and `res` (tests/pipeline/conftest.py)
@@ -48,7 +49,7 @@ def test_second_run_does_nothing(checkout):
 
 
 def test_mpc_config_change_reruns_mpc_runs_only(checkout):
-    out = smk(checkout, "all", "-n", overrides=(*SMALL, "mpc.penalties.soc_g=123.0"))
+    out = smk(checkout, "all", "-n", overrides=(*OVERRIDES, "mpc.penalties.soc_g=123.0"))
     text = out.stdout
     assert "rule run:" in text and "traffic_simulate" not in text and "eco_ego" not in text
     rerun = set(re.findall(r"wildcards: run_id=([\w.-]+)", text))
@@ -59,11 +60,11 @@ def test_mpc_config_change_reruns_mpc_runs_only(checkout):
 
 
 def test_regression_against_committed_reference_and_doctored_summary_fails(checkout, res, tmp_path):
-    """The run reproduces our committed reference (tests/reference/summary_small_paper.csv)
+    """The run reproduces our committed reference (REFERENCE: tests/reference/summary_<traffic>_paper.csv)
     within conf/tolerances.yaml; a doctored summary fails the `check` target."""
     verdicts = pd.read_csv(res / "tables" / "verdicts.csv")
     reg = verdicts[verdicts.check == "regression"]
-    assert len(reg) > 0, "no regression reference for the small config"
+    assert len(reg) > 0, f"no regression reference ({REFERENCE}) in the verdicts"
     assert (reg.verdict == "pass").all(), reg[reg.verdict != "pass"].to_string()
     doctored = tmp_path / "results"
     shutil.copytree(res, doctored)

@@ -1,7 +1,8 @@
-"""Reliability of the pipeline (issue 13) on the small config: exact invalidation (dry runs),
-a moved checkout, kill -9 and resume, a corrupted intermediate parquet, injected MPC solver
-failures, provenance of each run. The expected job sets are written out by hand from what each
-rule reads (its script's imports, its inputs, its config slices), not computed by the workflow."""
+"""Reliability of the pipeline on the shared run (the small config's, or the paper's: RUN in
+pipeline_helpers): exact invalidation (dry runs), a moved checkout, kill -9 and resume, a
+corrupted intermediate parquet, injected MPC solver failures, provenance of each run. The
+expected job sets are written out by hand from what each rule reads (its script's imports, its
+inputs, its config slices), not computed by the workflow; both configs plan the same jobs."""
 from __future__ import annotations
 
 import json
@@ -15,12 +16,12 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
-from pipeline_helpers import RESULTS, SMALL, SNAKEMAKE, planned_jobs, smk
+from pipeline_helpers import OVERRIDES, REFERENCE, RESULTS, RUN, SNAKEMAKE, planned_jobs, smk
 
 from iptm.pipeline.tables import TIMING_COLUMNS
 
 pytestmark = pytest.mark.slow
-TARGETS = ("all",)  # (the small config misses the R2 paper band, so `check` fails there anyway)
+TARGETS = ("all",)  # not `check`: the small config misses the R2 paper band (tolerances.yaml)
 
 
 @contextmanager
@@ -38,7 +39,7 @@ def changed(path: Path, text: str | None = None, mtime: float | None = None):
         os.utime(path, ns=(st.st_atime_ns, st.st_mtime_ns))
 
 
-def dry(checkout: Path, overrides=SMALL) -> dict[str, int]:
+def dry(checkout: Path, overrides=OVERRIDES) -> dict[str, int]:
     out = smk(checkout, *TARGETS, "-n", overrides=overrides)
     return planned_jobs(out.stdout)
 
@@ -50,7 +51,7 @@ def test_moved_checkout_reruns_nothing(checkout):
 
 
 def test_reference_change_reruns_the_check_and_its_report_pages(checkout):
-    ref = checkout / "tests" / "reference" / "summary_small_paper.csv"
+    ref = checkout / REFERENCE
     df = pd.read_csv(ref)
     df["fuel_corr_g"] *= 1.5
     verdicts = checkout / RESULTS / "tables" / "verdicts.csv"
@@ -77,7 +78,7 @@ def test_vehicle_change_reruns_what_uses_the_vehicle(checkout):
     (simulated with the vehicle), and the ego stage with what follows it: the egos are picked and
     placed by traction energy, which depends on the vehicle, so their eco counterfactuals rerun.
     Not SUMO's 4 h run, the bins or the eco comparison runs (they do not use the vehicle group)."""
-    jobs = dry(checkout, overrides=(*SMALL, "vehicle.mass_kg=1700"))
+    jobs = dry(checkout, overrides=(*OVERRIDES, "vehicle.mass_kg=1700"))
     assert jobs == {
         "cycle_baseline": 1, "cycle_figure": 1, "plant_calibration": 1,
         "catalyst_standin_drive": 6, "catalyst_identify": 1, "catalyst_validate": 1, "catalyst_figure": 1,
@@ -124,7 +125,7 @@ def test_kill9_then_unlock_and_rerun_incomplete_equals_uninterrupted(checkout, r
     stale = kres / "ego" / "bin8" / ".trip_normal.parquet.x1y2z3.tmp"  # left by an earlier kill
     stale.write_bytes(b"PAR1 half")
     cmd = [str(SNAKEMAKE), "-j1", *TARGETS, "--config", "results_dir=results_kill",
-           "overrides=[" + ",".join(f'"{o}"' for o in SMALL) + "]"]
+           "overrides=[" + ",".join(f'"{o}"' for o in OVERRIDES) + "]"]
     log = (checkout / "kill_run.log").open("w")
     # an empty NLP cache: the MPC runs use the interpreted NLP (the same closed loop, bitwise), so an
     # MPC job lasts long enough to be killed inside it even where compiled NLPs are cached
@@ -187,7 +188,7 @@ def test_injected_solver_failures_are_counted_as_fallbacks(res, tmp_path):
     from iptm.io import read_parquet
     from iptm.sim.run import execute_run, parse_run_id
 
-    cfg = load_config([*SMALL, "mpc.solver_options.fatrop.max_iter=1", "mpc.solver_options.ipopt.max_iter=1"])
+    cfg = load_config([*OVERRIDES, "mpc.solver_options.fatrop.max_iter=1", "mpc.solver_options.ipopt.max_iter=1"])
     spec = parse_run_id("bin7-normal-mpc-exact-hr5")
     trace = read_parquet(res / "ego" / "bin7" / "trip_normal.parquet")
     out = execute_run(spec, cfg, trace, out_dir=tmp_path)
@@ -207,8 +208,12 @@ def test_each_run_records_package_versions_and_git_commit(res):
     assert prov["packages"]["casadi"] == metadata.version("casadi")
     assert prov["packages"]["eclipse-sumo"] == metadata.version("eclipse-sumo")
     assert prov["python"].count(".") == 2
-    # the test checkout is a copy without .git: the commit is unknown, with the reason
-    assert prov["git"]["commit"] is None and "git" in prov["git"]["reason"]
+    if RUN == "paper":   # the run was made in the clone itself: a commit of its history
+        commit = prov["git"]["commit"]
+        assert len(commit) == 40 and subprocess.run(
+            ["git", "merge-base", "--is-ancestor", commit, "HEAD"], cwd=os.environ["IPTM_TEST_CHECKOUT"]).returncode == 0
+    else:   # the fixture's run is in a copy without .git: the commit is unknown, with the reason
+        assert prov["git"]["commit"] is None and "git" in prov["git"]["reason"]
 
 
 def test_results_are_readable_by_the_group(res):

@@ -1,6 +1,6 @@
-"""The HTML report of the small config's run (`snakemake all --report`): every figure and every
-table of the run is in it, with a caption and a category; the claims page lists every claim with
-its verdict; the front page links the categories."""
+"""The HTML report of the shared run (`snakemake all --report`; RUN in pipeline_helpers): every
+figure and every table of the run is in it, with a caption and a category; the claims page lists
+every claim with its verdict; the front page links the categories."""
 from __future__ import annotations
 
 import json
