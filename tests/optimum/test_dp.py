@@ -6,7 +6,7 @@ import pytest
 
 from iptm.config import load_config, validate_group
 from iptm.optimum.config import Axis
-from iptm.optimum.dp import DPPolicy, DPProblem, axis_grid, control_grid, interp3
+from iptm.optimum.dp import DPPolicy, DPProblem, axis_grid, control_grid, interp3, unique_rows
 from iptm.sim import PlantSetup
 from iptm.sim.cycles import load_cycle
 from iptm.sim.plant import advance, engine_outputs, resolve_arrays, simulate
@@ -26,6 +26,16 @@ def test_axis_grid_nodes_and_growth():
     assert g[1] - g[0] == pytest.approx(1.0)
     u = axis_grid(0.4, Axis(step=0.002, growth=1.0, max=0.8))
     assert len(u) == 201 and np.allclose(np.diff(u), 0.002)
+
+
+def test_unique_rows_is_numpys_unique_of_the_rows():
+    rng = np.random.default_rng(7)
+    pairs = np.stack([rng.choice([0.0, 500.0, 1250.5, 3e4], 400), rng.choice([0.0, 1.0], 400)], axis=1)
+    pairs[::7] = (0.0, 0.0)
+    u, inv = unique_rows(pairs)
+    u_np, inv_np = np.unique(pairs, axis=0, return_inverse=True)
+    assert np.array_equal(u, u_np) and np.array_equal(inv, inv_np.ravel())
+    assert np.array_equal(u[inv], pairs)
 
 
 def test_interp3_is_exact_for_multilinear_functions():

@@ -120,6 +120,19 @@ def control_grid(cfg: DPConfig, p: VehicleParams, demand_w: float) -> tuple[np.n
     return pe, on
 
 
+def unique_rows(pairs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``np.unique(pairs, axis=0, return_inverse=True)`` for (n, 2) rows: the distinct rows in
+    lexicographic order and each row's index among them, by a stable lexsort of the two columns
+    (np.unique's structured-view sort of the rows was a tenth of the DP's time)."""
+    order = np.lexsort((pairs[:, 1], pairs[:, 0]))
+    srt = pairs[order]
+    new = np.ones(len(srt), bool)
+    new[1:] = np.any(srt[1:] != srt[:-1], axis=1)
+    inv = np.empty(len(pairs), np.intp)
+    inv[order] = np.cumsum(new) - 1
+    return srt[new], inv
+
+
 def _locate(grid: np.ndarray, q):
     """Cell index and weight of the upper node for linear interpolation (clamped to the grid)."""
     qc = np.clip(q, grid[0], grid[-1])
@@ -310,12 +323,14 @@ class DPProblem:
         # engine input (the same arrays scipy would hold: the products are bitwise those of a
         # freshly built matrix); building ~160 matrices a step spent a quarter of the DP's time
         # in scipy's format checks
-        i32, ind32 = i.astype(np.int32), ind.astype(np.int32)
-        s_op = sp.csr_matrix((w[:, 0].ravel(), i32[:, 0].ravel(), ptr_s), shape=(ns, ns))
+        w_u = np.ascontiguousarray(np.moveaxis(w, 1, 0)).reshape(nu, ns * m_s)   # per control, row-major
+        i_u = np.ascontiguousarray(np.moveaxis(i, 1, 0)).reshape(nu, ns * m_s).astype(np.int32)
+        ind32 = ind.astype(np.int32)
+        s_op = sp.csr_matrix((w_u[0], i_u[0], ptr_s), shape=(ns, ns))
         m_t = sp.csr_matrix((dat[0], ind32[0], ptr_t), shape=(nct, n_col))
         for u in range(nu):
             # SOC first: the rows of V at every state's next SOC (its stencil's nodes)
-            s_op.data, s_op.indices = w[:, u].ravel(), i32[:, u].ravel()
+            s_op.data, s_op.indices = w_u[u], i_u[u]
             a = [s_op @ v for v in v2]                                        # (Ns, Nct) per layer
             qs = inv[:, u]
             groups = [(int(qs[0]), rows_all)] if np.all(qs == qs[0]) else \
@@ -371,7 +386,7 @@ class DPProblem:
         (sn, _, _), _ = advance(self.p, self.plant, s2, x0[0], x0[1], p_eng, p_bat, e_on, fuel, omega, tau,
                                 self.v[k], self.cond.t_amb_c, self.cond.heating)
         pairs = np.stack([p_eng.ravel(), e_on.ravel().astype(float)], axis=1)
-        uniq, inv = np.unique(pairs, axis=0, return_inverse=True)
+        uniq, inv = unique_rows(pairs)
         return pe, on, np.broadcast_to(sn, shape), uniq, inv.reshape(shape)
 
     def thermal_transitions(self, k: int, uniq: np.ndarray, tcl: np.ndarray, tcat: np.ndarray):
