@@ -1,15 +1,15 @@
-# Multi-horizon economic MPC (paper section 4, Eq. 7-12; SPEC section 6). Method: src/iptm/control/mpc.py
+# Multi-horizon economic MPC (paper section 4, Eq. 7-12; SPEC section 6). Method: src/iptm/control/mpc.py (receding horizon), mpc_nlp.py (the NLP)
 solver: fatrop           # fatrop | ipopt (both ship with casadi 3.8); benchmarks/mpc_solve.py compares them
 h_r: 5                   # short receding horizon, steps (paper Scenario I/II: H_r = 5; sweep: 20)
 dt1_s: 1.0               # short-range step (paper: delta_t1 = 1 s)
 dt2_s: 10.0              # long-range step to the predicted trip end (paper: delta_t2 = 10 s)
 engine_switching: indicator   # indicator: on = logistic(P_eng) with P_bat the decision (paper's
                               # variable); decision: on-share in [0, 1] and P_eng are decisions
-                              # (allows engine-on at low load for heat); see src/iptm/control/mpc.py
+                              # (allows engine-on at low load for heat); see src/iptm/control/mpc_stage.py
 long_stage_model: hull        # engine in the long (dt2_s) stages: indicator (as in the short stages,
                               # the paper) | hull (mean engine power; the engine runs at its
                               # best-efficiency point for part of the stage: fuel on the convex
-                              # hull of engine-off and the OOL; see src/iptm/control/mpc.py).
+                              # hull of engine-off and the OOL; see src/iptm/control/mpc_stage.py).
                               # Paper runs, exact preview: gap to the DP +0.25..+1.33 % -> -0.62..+0.35 %
                               # (with the grid below; issue 14 note)
 hull_long_stages:             # hull: the first this many long stages only (null: all), per preview.

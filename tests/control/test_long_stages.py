@@ -5,7 +5,8 @@ import pytest
 
 from iptm.config import load_config, validate_group
 from iptm.config.schema import ConfigError
-from iptm.control.mpc import MPCController, _stage_function, best_efficiency_power_w
+from iptm.control.mpc import MPCController
+from iptm.control.mpc_stage import best_efficiency_power_w, stage_function
 from iptm.forecast.preview import PreviewBuilder
 from iptm.sim.cycles import load_cycle
 from iptm.vehicle import models as m
@@ -74,7 +75,7 @@ def test_hull_stage_fuel_is_the_tangent_line_below_p_star_and_the_ool_above(grid
     per unit of work never dearer than the OOL at the same power."""
     ctl, _, g = grid_ctl
     vp, cfg = g["vehicle"], g["mpc"]
-    hull = _stage_function(vp, 680.0, -7.0, True, cfg, long=True)
+    hull = stage_function(vp, 680.0, -7.0, True, cfg, long=True)
     p_star = best_efficiency_power_w(vp)
     x = np.array([0.6, 90.0 / 10.0, 400.0 / 100.0])     # warm coolant: alpha = 1
     dt, p_trac = 10.0, 8000.0
@@ -93,9 +94,9 @@ def test_hull_stage_fuel_is_the_tangent_line_below_p_star_and_the_ool_above(grid
 
 def test_segments_of_short_hull_and_indicator_stages():
     ctl, _, _ = _controller([*GRID, "mpc.long_stage_model=hull", "mpc.hull_long_stages=6"], n_s=120)
-    assert ctl._segments(20) == [(0, 5, False), (5, 11, True), (11, 20, False)]
+    assert ctl.builder.segments(20) == [(0, 5, False), (5, 11, True), (11, 20, False)]
     ctl2, _, _ = _controller([*GRID, "mpc.long_stage_model=indicator"], n_s=120)
-    assert ctl2._segments(20) == [(0, 20, False)]
+    assert ctl2.builder.segments(20) == [(0, 20, False)]
 
 
 @pytest.mark.parametrize("ov, match", [

@@ -75,7 +75,7 @@ def test_same_structure_hits_the_cache(compiled):
 def test_stale_cache_entry_is_never_used(compiled, change, caplog):
     """A structure change (a model constant, a penalty, the horizon, a smoothing width) gives another
     key: the cached library of the old structure is not loaded, the run is interpreted and says so."""
-    with caplog.at_level(logging.WARNING, logger="iptm.control.mpc"):
+    with caplog.at_level(logging.WARNING, logger="iptm.control.mpc_nlp"):
         ctl, _ = _controller([*compiled["ov"], change])
     assert not any(n.compiled for n in ctl.nlps.values())
     assert not {n.key for n in ctl.nlps.values()} & set(compiled["keys"].values())
@@ -201,7 +201,7 @@ def test_compile_ahead_without_a_compiler_says_so_once_and_runs_interpreted(tmp_
     lines = [r for r in caplog.records if "no C compiler" in r.getMessage()]
     assert len(lines) == 1 and "no-such-cc-iptm" in lines[0].getMessage()
     assert not list(tmp_path.glob("*.so"))
-    with caplog.at_level(logging.WARNING, logger="iptm.control.mpc"):
+    with caplog.at_level(logging.WARNING, logger="iptm.control.mpc_nlp"):
         ctl, _ = _controller(ov)
     assert not any(n.compiled for n in ctl.nlps.values())
     assert sum("NLP cache miss" in r.getMessage() for r in caplog.records) == 1   # one line per controller

@@ -126,7 +126,7 @@ class MPCConfig(Strict):
     dt2_s: float = Field(gt=0)              # long-range step (paper: 10 s)
     engine_switching: Literal["indicator", "decision"]  # see iptm.control.mpc
     long_stage_model: Literal["indicator", "hull"] = "indicator"  # engine in the long stages (see
-    # iptm.control.mpc._stage_function): as in the short ones, or the convex hull of off and the OOL
+    # iptm.control.mpc_stage.stage_function): as in the short ones, or the convex hull of off and the OOL
     hull_long_stages: int | None | dict[Literal["exact", "estimated"], int | None] = None  # hull: only
     # the first this many long stages (None: all of them), or per preview kind; the later ones use
     # the short stages' indicator
