@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from conftest import small_cfg
+from iptm.traffic.timing import signal_plan
 
 
 def test_six_signals_cycle_offsets(tcfg, built):
@@ -22,13 +23,13 @@ def test_six_signals_cycle_offsets(tcfg, built):
         prog = tls[s["tls_id"]].getPrograms()["0"]
         durs = [p.duration for p in prog.getPhases()]
         assert sum(durs) == pytest.approx(tcfg.cycle_s) == pytest.approx(100.0)
-        p = tcfg.plan().intersections[k]
+        p = signal_plan(tcfg).intersections[k]
         lead = p.lead_s if p.lead != "none" else 0.0
         assert durs[1 if lead > 0 else 0] == p.main_green_s == s["main_green_s"]
         assert (durs[0] == lead) if lead > 0 else True
         # the ego through green: main green, plus its own lead
         assert s["green_s"] == p.main_green_s + (lead if p.lead == "ego_lead" else 0.0)
-        assert float(prog.getOffset() if hasattr(prog, "getOffset") else prog._offset) == pytest.approx(s["offset_s"]) == pytest.approx(tcfg.offset_of(k))
+        assert float(prog.getOffset() if hasattr(prog, "getOffset") else prog._offset) == pytest.approx(s["offset_s"]) == pytest.approx(p.offset_s)
         ego_start = 0.0 if p.lead in ("none", "ego_lead") else lead
         assert s["ego_green_start_s"] == pytest.approx((s["offset_s"] + ego_start) % 100.0)
         assert s["red_s"] == pytest.approx(100.0 - s["green_s"] - s["yellow_s"])
@@ -125,10 +126,11 @@ def test_demand_seeded(tmp_path):
 
 def test_network_lanes_are_the_lane_use_the_timing_assumes(tcfg, built):
     """Every signal approach is built with exactly the lane use the timing rates
-    (iptm.traffic.network.lane_use): the movements of each stop-line lane in the network."""
+    (iptm.traffic.movements.lane_use): the movements of each stop-line lane in the network."""
     import sumolib
 
-    from iptm.traffic.network import APPROACHES, approach_in_edge, lane_use
+    from iptm.traffic.movements import APPROACHES, lane_use
+    from iptm.traffic.network import approach_in_edge
 
     d, _ = built
     net = sumolib.net.readNet(str(d / "network" / "corridor.net.xml"))

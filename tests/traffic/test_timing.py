@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from conftest import small_cfg
-from iptm.traffic.timing import _split_greens, movement_flows
+from iptm.traffic.timing import _split_greens, movement_flows, signal_plan
 
 
 def test_demand_totals_per_slot_equal_the_profile(tmp_path):
@@ -73,7 +73,7 @@ def test_split_greens_hand_values():
 
 def test_plan_phases_sum_to_cycle_and_protect_heavy_lefts():
     cfg = small_cfg()
-    plan = cfg.plan()
+    plan = signal_plan(cfg)
     fl = movement_flows(cfg, plan.design_factor)
     for k, p in enumerate(plan.intersections):
         tot = p.lead_s + p.main_green_s + sum(p.side_greens_s) + p.n_change * (cfg.yellow_s + cfg.all_red_s)

@@ -203,26 +203,6 @@ class TrafficConfig(Strict):
                 " so that the 1 Hz trajectory samples fall on simulation steps")
         return self
 
-    # ---- derived signal timing (iptm.traffic.timing) ----
-    def plan(self):
-        """The generated (or explicit) signal plan: phasing, splits, offsets, bandwidths."""
-        from iptm.traffic.timing import signal_plan
-        return signal_plan(self)
-
-    def offset_of(self, k: int) -> float:
-        """SUMO program offset (start of phase 0) of intersection ``k`` (0-based)."""
-        return float(self.plan().intersections[k].offset_s)
-
-    def ego_green_start_of(self, k: int) -> float:
-        p = self.plan().intersections[k]
-        return float((p.offset_s + p.ego_green()[0]) % self.cycle_s)
-
-    def ego_green_of(self, k: int) -> float:
-        return float(self.plan().intersections[k].ego_green()[1])
-
-    def side_green_of(self, k: int) -> float:
-        return float(sum(self.plan().intersections[k].side_greens_s))
-
     def profile_factor_at(self, t_s: float) -> float:
         i = min(int(t_s // self.demand_slot_s), len(self.demand_profile) - 1)
         return float(self.demand_profile[i])

@@ -24,6 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from iptm.traffic.config import TrafficConfig
+from iptm.traffic.movements import turn_fractions, turn_targets
 from iptm.traffic.network import ego_route as _ego_route
 from iptm.traffic.network import expand_edge
 
@@ -40,36 +41,6 @@ class RoutePath:
     prob: float
 
 
-def _turn_targets(cfg: TrafficConfig, k: int, heading: str) -> dict[str, tuple[str | None, str]]:
-    """At intersection ``k`` (1-based), for a vehicle travelling ``heading`` ('ego'/'opp' along the
-    corridor, or arriving from side 'L'/'R'): movement -> (next edge or None if it continues along
-    the corridor, heading after the move)."""
-    nxt_ego = f"ego_{k}"                 # J_k -> J_{k+1} (or exit)
-    nxt_opp = f"opp_{k - 1}"             # J_k -> J_{k-1} (or entry)
-    if heading == "ego":
-        return {"left": (f"J{k}_L_out", "L"), "right": (f"J{k}_R_out", "R"), "through": (nxt_ego, "ego")}
-    if heading == "opp":
-        return {"left": (f"J{k}_R_out", "R"), "right": (f"J{k}_L_out", "L"), "through": (nxt_opp, "opp")}
-    if heading == "L":   # coming from the ego's left side, driving towards its right
-        return {"left": (nxt_ego, "ego"), "right": (nxt_opp, "opp"), "through": (f"J{k}_R_out", "R")}
-    if heading == "R":
-        return {"left": (nxt_opp, "opp"), "right": (nxt_ego, "ego"), "through": (f"J{k}_L_out", "L")}
-    raise ValueError(heading)
-
-
-def _fractions(cfg: TrafficConfig, k: int, heading: str) -> dict[str, float]:
-    inter = cfg.intersections[k - 1]
-    if heading == "ego":
-        t = inter.ego_turns
-    elif heading == "opp":
-        t = inter.opposite_turns
-    else:
-        leg = inter.side_left if heading == "L" else inter.side_right
-        assert leg is not None
-        t = leg.turns
-    return {"left": t.left, "right": t.right, "through": t.through}
-
-
 def check_legs(cfg: TrafficConfig) -> None:
     """A turn towards a side leg that does not exist must have fraction 0."""
     for k, inter in enumerate(cfg.intersections, start=1):
@@ -77,8 +48,8 @@ def check_legs(cfg: TrafficConfig) -> None:
         for heading in ("ego", "opp", "L", "R"):
             if heading in legs and legs[heading] is None:
                 continue
-            for move, frac in _fractions(cfg, k, heading).items():
-                _, after = _turn_targets(cfg, k, heading)[move]
+            for move, frac in turn_fractions(cfg, k, heading).items():
+                _, after = turn_targets(cfg, k, heading)[move]
                 if after in legs and legs[after] is None and frac > 0:
                     raise ValueError(
                         f"intersection {inter.name!r}: {heading}-approach turns {move} with fraction "
@@ -95,8 +66,8 @@ def enumerate_paths(cfg: TrafficConfig, first_edge: str, k: int, heading: str) -
         if heading in ("ego", "opp") and (k < 1 or k > n):
             out.append(RoutePath(edges, p))
             return
-        fr = _fractions(cfg, k, heading)
-        tg = _turn_targets(cfg, k, heading)
+        fr = turn_fractions(cfg, k, heading)
+        tg = turn_targets(cfg, k, heading)
         for move in ("left", "through", "right"):
             f = fr[move]
             if f <= 0:

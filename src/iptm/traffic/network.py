@@ -30,6 +30,8 @@ from pathlib import Path
 from typing import Any
 
 from iptm.traffic.config import TrafficConfig
+from iptm.traffic.movements import APPROACHES, approach_lanes, lane_use, turn_targets
+from iptm.traffic.timing import signal_plan
 
 log = logging.getLogger(__name__)
 
@@ -69,9 +71,6 @@ def _write(path: Path, root: ET.Element) -> None:
     tmp.replace(path)
 
 
-APPROACHES = ("ego", "opp", "L", "R")
-
-
 def approach_in_edge(cfg: TrafficConfig, k: int, app: str) -> str:
     """The edge ending at the stop line of approach ``app`` (ego / opp / L / R) of intersection
     ``k`` (0-based): the bay when bays are configured."""
@@ -79,59 +78,11 @@ def approach_in_edge(cfg: TrafficConfig, k: int, app: str) -> str:
     return f"{base}_bay" if cfg.left_bay_m > 0 else base
 
 
-def approach_lanes(cfg: TrafficConfig, k: int, app: str) -> int:
-    inter = cfg.intersections[k]
-    if app in ("ego", "opp"):
-        return cfg.lanes
-    leg = inter.side_left if app == "L" else inter.side_right
-    if leg is None:
-        raise ValueError(f"intersection {inter.name!r} has no side leg {app}")
-    return leg.lanes
-
-
-def lane_use(cfg: TrafficConfig, k: int, app: str) -> list[str]:
-    """Movements served by each stop-line lane of an approach, from the right (``l``/``s``/``r``).
-
-    A side leg's ``lane_use`` from config wins; otherwise: the through lanes serve through, the
-    rightmost also the right turn, and the left bay the left turn; a leg without through traffic
-    (a T junction) turns right from its through lanes; an approach without left turns uses its bay
-    lane as a through lane and turns right from an exclusive rightmost lane. Movements with zero
-    turning fraction get no lane. The network is built with exactly these connections."""
-    from iptm.traffic.demand import _fractions
-
-    inter = cfg.intersections[k]
-    if app in ("L", "R"):
-        leg = inter.side_left if app == "L" else inter.side_right
-        if leg is not None and leg.lane_use is not None:
-            return list(leg.lane_use)
-    fr = _fractions(cfg, k + 1, app)
-    has = {m[0]: fr[name] > 1e-12 for m, name in (("l", "left"), ("s", "through"), ("r", "right"))}
-    n = approach_lanes(cfg, k, app)
-    bay = cfg.left_bay_m > 0
-    if not bay:
-        lanes = ["s" if has["s"] else "" for _ in range(n)]
-        if has["r"]:
-            lanes[0] += "r"
-        if has["l"]:
-            lanes[-1] += "l"
-        return ["".join(sorted(u)) or "s" for u in lanes]
-    if has["l"]:
-        thr = ["s"] * n if has["s"] else ["r"] * n
-        if has["s"] and has["r"]:
-            thr[0] = "rs"
-        return thr + ["l"]
-    if has["r"] and has["s"]:
-        return ["r"] + ["s"] * n
-    return (["s"] if has["s"] else ["r"]) * (n + 1)
-
-
 def connections(cfg: TrafficConfig) -> list[tuple[str, str, int, int]]:
     """(from edge, to edge, from lane, to lane) of every turning connection at the signals, from
     :func:`lane_use`: the i-th lane (from the right) of a right turn or a through movement goes to
     target lane i (the last if there are fewer), the i-th from the left of a left turn to the
     i-th target lane from the left."""
-    from iptm.traffic.demand import _turn_targets
-
     out = []
     for k, inter in enumerate(cfg.intersections):
         for app in APPROACHES:
@@ -139,7 +90,7 @@ def connections(cfg: TrafficConfig) -> list[tuple[str, str, int, int]]:
                 continue
             use = lane_use(cfg, k, app)
             src = approach_in_edge(cfg, k, app)
-            tg = _turn_targets(cfg, k + 1, app)
+            tg = turn_targets(cfg, k + 1, app)
             for m, name in (("r", "right"), ("s", "through"), ("l", "left")):
                 lanes = [j for j, u in enumerate(use) if m in u]
                 if not lanes:
@@ -276,7 +227,7 @@ def _tl_states(net: Any, tls_id: str, rtor: bool) -> tuple[dict[str, str], int]:
 
 def phase_list(cfg: TrafficConfig, k: int, st: dict[str, str]) -> list[tuple[float, str]]:
     """(duration, state) of the phases of intersection ``k`` (0-based), phase 0 first."""
-    p = cfg.plan().intersections[k]
+    p = signal_plan(cfg).intersections[k]
     out = []
     if p.lead != "none" and p.lead_s > 0:
         out.append((p.lead_s, st[p.lead]))
@@ -306,12 +257,12 @@ class BuiltNetwork:
 def _signal_table(cfg: TrafficConfig, stop_pos: list[float]) -> dict[str, Any]:
     out = []
     c = cfg.cycle_s
-    plan = cfg.plan()
+    plan = signal_plan(cfg)
     for k, inter in enumerate(cfg.intersections):
         p = plan.intersections[k]
-        off = cfg.offset_of(k)
-        green_start = cfg.ego_green_start_of(k)
-        g_ego = cfg.ego_green_of(k)
+        off = float(p.offset_s)
+        green_start = float((p.offset_s + p.ego_green()[0]) % c)
+        g_ego = float(p.ego_green()[1])
         red_onset = (green_start + g_ego + cfg.yellow_s) % c
         o_s, o_d = p.opp_green()
         out.append({
@@ -325,7 +276,7 @@ def _signal_table(cfg: TrafficConfig, stop_pos: list[float]) -> dict[str, Any]:
             "red_s": c - g_ego - cfg.yellow_s,
             "opp_green_start_s": float((off + o_s) % c), "opp_green_s": o_d,
             "side_mode": p.side_mode, "side_greens_s": list(p.side_greens_s),
-            "side_green_s": cfg.side_green_of(k), "all_red_s": cfg.all_red_s,
+            "side_green_s": float(sum(p.side_greens_s)), "all_red_s": cfg.all_red_s,
             "critical_y": p.y,
         })
     return {"cycle_s": c, "ego_heading": cfg.ego_heading, "timing_method": plan.method,
@@ -376,7 +327,7 @@ def build_network(cfg: TrafficConfig, out_dir: Path | str) -> BuiltNetwork:
         tid = f"J{k + 1}"
         st, _ = _tl_states(net, tid, cfg.right_turn_on_red)
         tl = ET.SubElement(tll, "tlLogic", id=tid, type="static", programID="0",
-                           offset=f"{cfg.offset_of(k):.1f}")
+                           offset=f"{float(signal_plan(cfg).intersections[k].offset_s):.1f}")
         for dur, state in phase_list(cfg, k, st):
             ET.SubElement(tl, "phase", duration=f"{dur:.1f}", state=state)
     tll_path = out_dir / "corridor.tll.xml"

@@ -26,7 +26,8 @@ import numpy as np
 import pandas as pd
 
 from iptm.traffic.config import TrafficConfig
-from iptm.traffic.timing import hcm_delay_s, level_of_service, movement_flows, permitted_left_sat_vph
+from iptm.traffic.timing import (hcm_delay_s, level_of_service, movement_flows, permitted_left_sat_vph,
+                                 signal_plan)
 
 log = logging.getLogger(__name__)
 
@@ -45,13 +46,13 @@ def _approach_edges(k: int, app: str) -> tuple[str, str]:
 
 def lane_groups(cfg: TrafficConfig, net_file: Path | str | None = None) -> pd.DataFrame:
     """Analytic lane-group table: flows, greens, capacity, v/c, HCM delay and LOS. Through and
-    right lanes are rated lane by lane as the network is built (:func:`iptm.traffic.network.lane_use`,
+    right lanes are rated lane by lane as the network is built (:func:`iptm.traffic.movements.lane_use`,
     :func:`iptm.traffic.timing.lane_flow_ratio`): the group's v/c is its critical lane's."""
-    from iptm.traffic.network import lane_use
+    from iptm.traffic.movements import lane_use
     from iptm.traffic.timing import lane_flow_ratio
 
     tm = cfg.timing
-    plan = cfg.plan()
+    plan = signal_plan(cfg)
     fl_peak = movement_flows(cfg)
     fl_des = movement_flows(cfg, plan.design_factor)
     c = cfg.cycle_s

@@ -11,7 +11,7 @@ that design flow is over capacity, at the design hour's own flow (the simulated 
 within each hour, so the peak-hour factor's 15-minute peak does not occur); where even that is
 over capacity, the phases share the cycle at equal v/c (Webster), or, with
 ``timing.arterial_priority_x``, the corridor phases are timed for that v/c and the side streets
-get the rest. The lanes are those the network is built with (:func:`iptm.traffic.network.lane_use`):
+get the rest. The lanes are those the network is built with (:func:`iptm.traffic.movements.lane_use`):
 flow ratios are lane by lane (:func:`lane_flow_ratio`), so a shared lane whose turners exceed its
 share counts as the de facto turn lane it is (HCM).
 
@@ -49,12 +49,10 @@ import json
 import math
 from dataclasses import asdict, dataclass, field, replace
 from functools import lru_cache
-from typing import TYPE_CHECKING
-
 import numpy as np
 
-if TYPE_CHECKING:
-    from iptm.traffic.config import TrafficConfig
+from iptm.traffic.config import TrafficConfig
+from iptm.traffic.movements import lane_use, turn_fractions, turn_targets
 
 LEADS = ("none", "ego_lead", "opposite_lead", "dual_lead")
 
@@ -105,12 +103,10 @@ class SignalPlan:
 
 
 # ---------------------------------------------------------------------------------------------
-def movement_flows(cfg: "TrafficConfig", factor: float = 1.0) -> list[dict[str, dict[str, float]]]:
+def movement_flows(cfg: TrafficConfig, factor: float = 1.0) -> list[dict[str, dict[str, float]]]:
     """Flow (veh/h, origin volumes x ``factor``) of every movement at every intersection:
     ``flows[k][approach][move]`` with approach in ego / opp / L / R and move in left / through /
     right; computed from the origins and turning fractions exactly as the demand draws routes."""
-    from iptm.traffic.demand import _fractions, _turn_targets
-
     n = len(cfg.intersections)
     flows = [{a: {"left": 0.0, "through": 0.0, "right": 0.0} for a in ("ego", "opp", "L", "R")}
              for _ in range(n)]
@@ -118,8 +114,8 @@ def movement_flows(cfg: "TrafficConfig", factor: float = 1.0) -> list[dict[str, 
     def push(k: int, heading: str, q: float) -> None:
         if q <= 0 or k < 1 or k > n:
             return
-        fr = _fractions(cfg, k, heading)
-        tg = _turn_targets(cfg, k, heading)
+        fr = turn_fractions(cfg, k, heading)
+        tg = turn_targets(cfg, k, heading)
         for move, f in fr.items():
             if f <= 0:
                 continue
@@ -166,7 +162,7 @@ def _longest_circular_run(mask: np.ndarray) -> int:
     return best
 
 
-def bandwidths(cfg: "TrafficConfig", plans, offsets, res_s: float = 0.5) -> tuple[float, float]:
+def bandwidths(cfg: TrafficConfig, plans, offsets, res_s: float = 0.5) -> tuple[float, float]:
     """(ego, opposite) bandwidths in s for these intersection plans and offsets."""
     c = cfg.cycle_s
     tau = np.arange(0.0, c, res_s)
@@ -194,7 +190,7 @@ def _runs_2d(m: np.ndarray) -> np.ndarray:
     return out
 
 
-def _optimise_offsets(cfg: "TrafficConfig", plans, w_opp: float, seed: int) -> tuple[list[float], float, float]:
+def _optimise_offsets(cfg: TrafficConfig, plans, w_opp: float, seed: int) -> tuple[list[float], float, float]:
     """Coordinate search of offsets (signal 1 fixed at ``first_offset_s``; candidates every
     ``offset_step_s``) maximising b_ego + w_opp b_opp, both bands non-zero when possible; several
     starts (the two one-way waves and seeded random sets), each iterated to a fixed point."""
@@ -287,7 +283,7 @@ def _split_greens(avail: float, ys: list[float], g_min: float) -> list[float]:
 def lane_flow_ratio(use: list[str], flows: dict, sat_vphpl: float, right_equivalent: float) -> float:
     """Critical flow ratio of an approach's through and right-turn lanes, lane by lane (HCM: a
     shared lane whose turners exceed its even share is a de facto turn lane). ``use``: the
-    movements of each stop-line lane (:func:`iptm.traffic.network.lane_use`). Drivers spread over
+    movements of each stop-line lane (:func:`iptm.traffic.movements.lane_use`). Drivers spread over
     the lanes that serve their movement so as to equalise them, so the ratio is the largest, over
     every set S of those lanes, of the flow that can use only lanes in S (right turns in
     through-car equivalents) over the saturation flow of S."""
@@ -306,12 +302,10 @@ def lane_flow_ratio(use: list[str], flows: dict, sat_vphpl: float, right_equival
 SIDE_MODES = ("together", "split", "lead_L", "lead_R")
 
 
-def plan_intersection(cfg: "TrafficConfig", k: int, fl: dict, arterial_priority: bool = True) -> IntersectionPlan:
+def plan_intersection(cfg: TrafficConfig, k: int, fl: dict, arterial_priority: bool = True) -> IntersectionPlan:
     """Phasing and Webster splits of intersection ``k`` for the movement flows ``fl``; with
     ``arterial_priority`` an intersection over ``timing.arterial_priority_x`` times its corridor
     phases for that v/c and gives the side streets the rest."""
-    from iptm.traffic.network import lane_use
-
     tm = cfg.timing
     inter = cfg.intersections[k]
     s = tm.sat_flow_vphpl
@@ -402,7 +396,7 @@ def plan_intersection(cfg: "TrafficConfig", k: int, fl: dict, arterial_priority:
         flows_vph={a: {m: round(q, 1) for m, q in mv.items()} for a, mv in fl.items()})
 
 
-def _explicit_plan(cfg: "TrafficConfig", k: int) -> IntersectionPlan:
+def _explicit_plan(cfg: TrafficConfig, k: int) -> IntersectionPlan:
     inter = cfg.intersections[k]
     chg = cfg.yellow_s + cfg.all_red_s
     lead = "opposite_lead" if inter.opposite_lead_s > 0 else "none"
@@ -412,7 +406,7 @@ def _explicit_plan(cfg: "TrafficConfig", k: int) -> IntersectionPlan:
                             side_greens_s=(side,), side_legs=("LR",), offset_s=0.0)
 
 
-def _compute(cfg: "TrafficConfig") -> SignalPlan:
+def _compute(cfg: TrafficConfig) -> SignalPlan:
     tm = cfg.timing
     n = len(cfg.intersections)
     factor = max(cfg.demand_profile) / tm.peak_hour_factor
@@ -459,11 +453,10 @@ def _compute(cfg: "TrafficConfig") -> SignalPlan:
 
 @lru_cache(maxsize=16)
 def _cached(cfg_json: str) -> SignalPlan:
-    from iptm.traffic.config import TrafficConfig
     return _compute(TrafficConfig.model_validate(json.loads(cfg_json)))
 
 
-def signal_plan(cfg: "TrafficConfig") -> SignalPlan:
+def signal_plan(cfg: TrafficConfig) -> SignalPlan:
     """The signal plan of this config (cached per config)."""
     return _cached(cfg.model_dump_json())
 
