@@ -34,21 +34,25 @@ def main() -> None:
     res = Path(a.out)
     tr = res / "traffic"
     times = {}
+    tcfg, fcfg = validate_group("traffic", cfg["traffic"]), validate_group("forecast", cfg["forecast"])
+    stops = validate_group("eco", cfg["eco"]).metrics
     t0 = time.perf_counter()
-    stage.build(cfg["traffic"], tr / "network", tr / "signals.json")
+    stage.build(tcfg, tr / "network", tr / "signals.json")
     times["network+demand"] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    summ = stage.simulate(cfg["traffic"], tr / "network", tr / "signals.json", tr / "trajectories.parquet",
+    summ = stage.simulate(tcfg, tr / "network", tr / "signals.json", tr / "trajectories.parquet",
                           tr / "sim_summary.json", sumo_log=tr / "sumo.log")
     times["simulation"] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    arrivals, profiles = stage.binning(cfg["forecast"], tr / "trajectories.parquet", tr / "sim_summary.json",
+    arrivals, profiles = stage.binning(fcfg, tr / "trajectories.parquet", tr / "sim_summary.json",
                                        tr / "signals.json", res / "bins/arrivals.parquet",
                                        res / "bins/profiles.parquet", res / "bins/stops_intersection1.csv")
     times["binning"] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    chosen = stage.egos(cfg["ego"], cfg["forecast"], cfg["traffic"], tr / "trajectories.parquet",
-                        tr / "sim_summary.json", res / "bins/arrivals.parquet", res / "ego")
+    chosen = stage.egos(validate_group("ego", cfg["ego"]), fcfg, tcfg, tr / "trajectories.parquet",
+                        tr / "sim_summary.json", res / "bins/arrivals.parquet", res / "ego",
+                        validate_group("vehicle", cfg["vehicle"]), stop_speed_mps=stops.stop_speed_mps,
+                        stop_release_mps=stops.stop_release_mps)
     times["egos"] = time.perf_counter() - t0
     t0 = time.perf_counter()
     signals = json.loads((tr / "signals.json").read_text())

@@ -4,8 +4,8 @@ import pandas as pd
 import pytest
 
 from iptm.config import load_config, validate_group
-from iptm.eco.metrics import (count_stops, queue_errors, read_queue_output, traction_energy_j,
-                              trip_metrics)
+from iptm.eco.metrics import queue_errors, read_queue_output, trip_metrics
+from iptm.sim.metrics import count_stops, traction_energy_j
 
 
 @pytest.fixture(scope="module")

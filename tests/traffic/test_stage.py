@@ -26,7 +26,9 @@ def test_stage_files(tcfg, built, sim_run, tmp_path):
     atomic_write_parquet(sim_run.trajectories, tmp_path / "traj.parquet")
     atomic_write_json(sim_run.summary, tmp_path / "summary.json")
     cfg = load_config()
-    arrivals, profiles = stage.binning(cfg["forecast"], tmp_path / "traj.parquet", tmp_path / "summary.json",
+    fcfg, vp = validate_group("forecast", cfg["forecast"]), validate_group("vehicle", cfg["vehicle"])
+    stops = validate_group("eco", cfg["eco"]).metrics
+    arrivals, profiles = stage.binning(fcfg, tmp_path / "traj.parquet", tmp_path / "summary.json",
                                        d / "signals.json", tmp_path / "bins/arrivals.parquet",
                                        tmp_path / "bins/profiles.parquet", tmp_path / "bins/stops.csv")
     stops = pd.read_csv(tmp_path / "bins/stops.csv")
@@ -45,9 +47,10 @@ def test_stage_files(tcfg, built, sim_run, tmp_path):
     # bins 7/8 egos with every departure allowed (10 min demand)
     ego = dict(cfg["ego"], min_depart_s=0.0)
     ego["bins"] = [int(b) for b in counts.index if counts[b] >= 5][:2]
-    chosen = stage.egos(ego, cfg["forecast"], tcfg, tmp_path / "traj.parquet", tmp_path / "summary.json",
-                        tmp_path / "bins/arrivals.parquet", tmp_path / "ego", cfg["vehicle"], cfg["eco"],
-                        tmp_path / "egos.csv")
+    chosen = stage.egos(validate_group("ego", ego), fcfg, tcfg, tmp_path / "traj.parquet",
+                        tmp_path / "summary.json", tmp_path / "bins/arrivals.parquet", tmp_path / "ego", vp,
+                        tmp_path / "egos.csv", stop_speed_mps=stops.stop_speed_mps,
+                        stop_release_mps=stops.stop_release_mps)
     table = pd.read_csv(tmp_path / "egos.csv")
     assert list(table.trip) == [f"bin{b}" for b in ego["bins"]]
     assert table.traction_pct.between(0, 100).all() and table.stops_pct.between(0, 100).all()
@@ -68,11 +71,11 @@ def test_stage_files(tcfg, built, sim_run, tmp_path):
     from iptm.eco.metrics import trip_metrics
 
     q = dict(ego, energy_quantiles=[0.0, 1.0])
-    chosen = stage.egos(q, cfg["forecast"], tcfg, tmp_path / "traj.parquet", tmp_path / "summary.json",
-                        tmp_path / "bins/arrivals.parquet", tmp_path / "egoq", cfg["vehicle"], cfg["eco"],
-                        tmp_path / "egosq.csv")
+    chosen = stage.egos(validate_group("ego", q), fcfg, tcfg, tmp_path / "traj.parquet",
+                        tmp_path / "summary.json", tmp_path / "bins/arrivals.parquet", tmp_path / "egoq", vp,
+                        tmp_path / "egosq.csv", stop_speed_mps=stops.stop_speed_mps,
+                        stop_release_mps=stops.stop_release_mps)
     tq = pd.read_csv(tmp_path / "egosq.csv").set_index("trip")
-    vp = validate_group("vehicle", cfg["vehicle"])
     m = cfg["eco"]["metrics"]
     tm = trip_metrics(sim_run.trajectories, vp, sim_run.summary["route_length_m"], m["stop_speed_mps"],
                       m["stop_release_mps"]).set_index("veh_id")

@@ -23,7 +23,6 @@ rule traffic_realism:
         pdf=f"{RES}/figures/traffic_realism.pdf",
     params:
         traffic=CFG["traffic"],
-        forecast=CFG["forecast"],
         eco=CFG["eco"],
     log:
         f"{RES}/logs/traffic_realism.log",

@@ -31,7 +31,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from iptm.eco.metrics import count_stops, traction_energy_j
+from iptm.sim.metrics import count_stops, traction_energy_j
 
 HORIZONS = (5, 10, 20)
 

@@ -1,4 +1,6 @@
-"""Run summary: fuel, SOC-corrected fuel, engine use, state extremes and constraint violations."""
+"""Run summary: fuel, SOC-corrected fuel, engine use, state extremes and constraint violations; and
+the stops and traction energy of a speed trace (the traffic stage's ego table and the eco comparison
+count them alike)."""
 from __future__ import annotations
 
 from typing import Any
@@ -9,6 +11,30 @@ import pandas as pd
 from iptm.sim.params import Conditions, Constraints, PlantSettings
 from iptm.vehicle import models as m
 from iptm.vehicle.params import VehicleParams
+
+
+def count_stops(v_mps: np.ndarray, stop_speed_mps: float, release_mps: float) -> int:
+    """Number of stops: the speed falls below ``stop_speed_mps`` after having been above
+    ``release_mps`` (hysteresis; a trip starting at rest does not count as a stop)."""
+    n, moving = 0, False
+    for v in np.asarray(v_mps, dtype=float):
+        if moving and v < stop_speed_mps:
+            n += 1
+            moving = False
+        elif not moving and v > release_mps:
+            moving = True
+    return n
+
+
+def traction_energy_j(vp: VehicleParams, v_mps: np.ndarray, dt_s: float = 1.0) -> float:
+    """Positive wheel (traction) energy of a speed trace: sum of max(P_wheel, 0) dt, with the
+    road-load model of the vehicle (iptm.vehicle.models.wheel_power_w, exact kinetic energy
+    change per step). Braking energy is not credited: this is what eco-driving saves."""
+    v = np.asarray(v_mps, dtype=float)
+    if v.size < 2:
+        return 0.0
+    p = m.wheel_power_w(vp, v[:-1], v[1:], dt_s)
+    return float(np.sum(np.maximum(p, 0.0)) * dt_s)
 
 
 def battery_chemical_energy_j(p: VehicleParams, soc_from: float, soc_to: float) -> float:

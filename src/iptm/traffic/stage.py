@@ -9,6 +9,9 @@ files of docs/interfaces.md):
 4. :func:`egos` -> ``RES/ego/<trip>/ego.json``, ``trip_normal.parquet``, ``forecast.parquet``
    (``<trip>``: ``bin{b}``, or ``bin{b}_q{100 q}`` with ``ego.energy_quantiles``) and the ego table
    ``RES/tables/egos.csv`` (each ego's traction energy and stops, and their percentiles in its bin).
+
+The functions take the typed config models (``iptm.config.validate_group``, called by the workflow
+scripts).
 """
 from __future__ import annotations
 
@@ -19,7 +22,6 @@ from typing import Any, Mapping, Sequence
 
 import pandas as pd
 
-from iptm.config import validate_group
 from iptm.forecast.binning import (bin_profiles, complete_trajectories, forecast_for,
                                    predict_arrivals, stop_stats, trips)
 from iptm.forecast.config import ForecastConfig
@@ -29,18 +31,14 @@ from iptm.traffic.demand import build_demand
 from iptm.traffic.ego import (candidates, choose_ego, choose_energy_egos, ego_trip, ego_trips,
                               midrank_percentile)
 from iptm.traffic.network import build_network
+from iptm.sim.metrics import count_stops, traction_energy_j
 from iptm.traffic.simulate import StepHook, run_simulation
+from iptm.vehicle.params import VehicleParams
 
 log = logging.getLogger(__name__)
 
 
-def _as(group: str, cfg: Any, cls: type) -> Any:
-    return cfg if isinstance(cfg, cls) else validate_group(group, cfg)
-
-
-def build(traffic: Mapping | TrafficConfig, network_dir: Path | str, signals_json: Path | str
-          ) -> dict[str, Any]:
-    cfg = _as("traffic", traffic, TrafficConfig)
+def build(cfg: TrafficConfig, network_dir: Path | str, signals_json: Path | str) -> dict[str, Any]:
     built = build_network(cfg, network_dir)
     demand = build_demand(cfg, network_dir)
     signals = dict(built.signals)
@@ -49,10 +47,9 @@ def build(traffic: Mapping | TrafficConfig, network_dir: Path | str, signals_jso
     return signals
 
 
-def simulate(traffic: Mapping | TrafficConfig, network_dir: Path | str, signals_json: Path | str,
+def simulate(cfg: TrafficConfig, network_dir: Path | str, signals_json: Path | str,
              trajectories: Path | str, summary_json: Path | str, hooks: Sequence[StepHook] = (),
              switch_to_eco: Sequence[str] = (), sumo_log: Path | str | None = None) -> dict[str, Any]:
-    cfg = _as("traffic", traffic, TrafficConfig)
     signals = json.loads(Path(signals_json).read_text())
     out = run_simulation(cfg, network_dir, signals, hooks=hooks, switch_to_eco=switch_to_eco,
                          sumo_log=sumo_log)
@@ -67,10 +64,9 @@ def _load(trajectories: Path | str, summary_json: Path | str) -> tuple[pd.DataFr
     return complete_trajectories(traj, summary["incomplete_ids"]), summary
 
 
-def binning(forecast: Mapping | ForecastConfig, trajectories: Path | str, summary_json: Path | str,
+def binning(fcfg: ForecastConfig, trajectories: Path | str, summary_json: Path | str,
             signals_json: Path | str, arrivals_out: Path | str, profiles_out: Path | str,
             stops_out: Path | str | None = None) -> tuple[pd.DataFrame, pd.DataFrame]:
-    fcfg = _as("forecast", forecast, ForecastConfig)
     traj, summary = _load(trajectories, summary_json)
     signals = json.loads(Path(signals_json).read_text())
     arrivals = predict_arrivals(traj, signals, fcfg)
@@ -92,37 +88,28 @@ EGO_TABLE_COLUMNS = ["bin", "trip", "veh_id", "depart_s", "rule", "energy_quanti
                      "stops", "traction_pct", "stops_pct", "n_members", "n_candidates"]
 
 
-def _energy_stops(trip_map: Mapping[str, pd.DataFrame], ids: Sequence[str], vehicle, eco) -> pd.DataFrame:
-    """traction_kj and stops of each trip (the eco comparison's definitions, iptm.eco.metrics)."""
-    from iptm.eco.metrics import count_stops, traction_energy_j
-
-    m = eco.metrics
+def _energy_stops(trip_map: Mapping[str, pd.DataFrame], ids: Sequence[str], vehicle: VehicleParams,
+                  stop_speed_mps: float, stop_release_mps: float) -> pd.DataFrame:
+    """traction_kj and stops of each trip (the eco comparison's definitions, iptm.sim.metrics)."""
     rows = []
     for v in ids:
         sp = trip_map[v]["v_mps"].to_numpy(float)
         rows.append({"veh_id": v, "traction_kj": traction_energy_j(vehicle, sp, 1.0) / 1e3,
-                     "stops": count_stops(sp, m.stop_speed_mps, m.stop_release_mps)})
+                     "stops": count_stops(sp, stop_speed_mps, stop_release_mps)})
     return pd.DataFrame(rows).set_index("veh_id")
 
 
-def egos(ego: Mapping | EgoConfig, forecast: Mapping | ForecastConfig, traffic: Mapping | TrafficConfig,
-         trajectories: Path | str, summary_json: Path | str, arrivals_path: Path | str,
-         ego_root: Path | str, vehicle: Mapping | Any, eco: Mapping | Any,
-         table_out: Path | str | None = None) -> dict[str, str]:
+def egos(ecfg: EgoConfig, fcfg: ForecastConfig, tcfg: TrafficConfig, trajectories: Path | str,
+         summary_json: Path | str, arrivals_path: Path | str, ego_root: Path | str, vp: VehicleParams,
+         table_out: Path | str | None = None, *, stop_speed_mps: float, stop_release_mps: float
+         ) -> dict[str, str]:
     """Choose the egos of each configured bin (one by ``ego.rule``, or one per
     ``ego.energy_quantiles``) and write their three files under ``ego_root/<trip>/``, and the ego
     table (``table_out``). Returns {trip label: veh_id}.
 
     The percentiles place each ego among its bin's normal-driving members (the eco-tagged ones
-    drive their plans in the base run and are left out): mid-rank, so 50 = typical."""
-    from iptm.eco.config import EcoConfig
-    from iptm.vehicle.params import VehicleParams
-
-    ecfg = _as("ego", ego, EgoConfig)
-    fcfg = _as("forecast", forecast, ForecastConfig)
-    tcfg = _as("traffic", traffic, TrafficConfig)
-    vp = _as("vehicle", vehicle, VehicleParams)
-    eco_cfg = _as("eco", eco, EcoConfig)
+    drive their plans in the base run and are left out): mid-rank, so 50 = typical. Stops count
+    as in the eco comparison (``eco.metrics``: ``stop_speed_mps``, ``stop_release_mps``)."""
     bad = [b for b in ecfg.bins if not 1 <= b <= fcfg.n_bins]
     if bad:
         raise ValueError(f"ego.bins {bad} outside 1..{fcfg.n_bins} (forecast.n_bins)")
@@ -140,7 +127,7 @@ def egos(ego: Mapping | EgoConfig, forecast: Mapping | ForecastConfig, traffic: 
     for b, ts in by_bin.items():
         members, cands = candidates(arrivals, b, ecfg, eco_ids, tcfg.demand_duration_s)
         normal = [v for v in members if v not in eco_ids]
-        es = _energy_stops(tm_1hz, normal, vp, eco_cfg)
+        es = _energy_stops(tm_1hz, normal, vp, stop_speed_mps, stop_release_mps)
         if ts[0].quantile is None:
             vid, rule = choose_ego(tm_1hz, arrivals, b, ecfg, eco_ids, tcfg.demand_duration_s)
             picks = [(ts[0], vid, rule)]
@@ -175,24 +162,21 @@ def egos(ego: Mapping | EgoConfig, forecast: Mapping | ForecastConfig, traffic: 
     return chosen
 
 
-def realism(traffic: Mapping | TrafficConfig, forecast: Mapping | ForecastConfig, eco: Mapping,
-            trajectories: Path | str, summary_json: Path | str, signals_json: Path | str,
+def realism(tcfg: TrafficConfig, trajectories: Path | str, summary_json: Path | str, signals_json: Path | str,
             arrivals_path: Path | str, network_dir: Path | str, queue_xml: Path | str,
             out_lane_groups: Path | str, out_ego_signals: Path | str, out_bins: Path | str,
             out_remark3: Path | str, out_json: Path | str, out_png: Path | str,
-            out_pdf: Path | str) -> dict[str, Any]:
-    """The realism report (iptm.traffic.realism): tables, Remark 3 check, figure."""
+            out_pdf: Path | str, *, stop_speed_mps: float, stop_release_mps: float) -> dict[str, Any]:
+    """The realism report (iptm.traffic.realism): tables, Remark 3 check, figure. Stops count as
+    in the eco comparison (``eco.metrics``)."""
     from iptm.traffic.realism import realism_figure, realism_tables, remark3_table
 
-    tcfg = _as("traffic", traffic, TrafficConfig)
-    _as("forecast", forecast, ForecastConfig)
-    ecfg = validate_group("eco", eco)
     traj, summary = _load(trajectories, summary_json)
     signals = json.loads(Path(signals_json).read_text())
     arrivals = pd.read_parquet(arrivals_path)
     tm = trips(traj, 1.0)
     tabs = realism_tables(tcfg, signals, tm, arrivals, Path(network_dir) / "corridor.net.xml", queue_xml,
-                          summary, ecfg.metrics.stop_speed_mps, ecfg.metrics.stop_release_mps)
+                          summary, stop_speed_mps, stop_release_mps)
     r3 = remark3_table(signals, tabs["bins"], tm, arrivals)
     for df, out in ((tabs["lane_groups"], out_lane_groups), (tabs["ego_signals"], out_ego_signals),
                     (tabs["bins"], out_bins), (r3, out_remark3)):
