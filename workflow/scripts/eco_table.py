@@ -9,6 +9,7 @@ sys.path.insert(0, str(Path(__file__).parent))
 from _common import setup_logging  # noqa: E402
 
 from iptm.eco.stage import comparison_tables  # noqa: E402
+from iptm.report.eco_figures import write_comparison  # noqa: E402
 
 sm = snakemake  # noqa: F821
 setup_logging(sm)
@@ -21,5 +22,6 @@ egos = [{"ego_json": sm.input.ego[i], "trip_normal": sm.input.trip_normal[i],
          "trip_eco": sm.input.trip_eco[i], "summary": sm.input.ego_summary[i]}
         for i in range(len(sm.params.bins))]
 route_length = float(json.loads(Path(sm.input.signals).read_text())["route_length_m"])
-comparison_tables(sm.params.plant, sm.params.traffic, sm.params.eco, runs, egos, route_length,
-                  sm.output.csv, sm.output.queue_csv, sm.output.json, sm.output.png, sm.output.pdf)
+table = comparison_tables(sm.params.plant, sm.params.traffic, sm.params.eco, runs, egos, route_length,
+                          sm.output.csv, sm.output.queue_csv, sm.output.json)
+write_comparison(table, sm.output.png, sm.output.pdf)

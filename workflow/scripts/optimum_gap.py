@@ -10,9 +10,9 @@ from _common import setup_logging  # noqa: E402
 
 from iptm.config import validate_group  # noqa: E402
 from iptm.io import atomic_write_text, read_parquet  # noqa: E402
-from iptm.optimum import figures as fg  # noqa: E402
 from iptm.optimum.convergence import grid_errors  # noqa: E402
 from iptm.optimum.gap import cumulative_difference, gap_table, loss_windows  # noqa: E402
+from iptm.report import optimum_figures as fg  # noqa: E402
 from iptm.report.style import save  # noqa: E402
 
 log = setup_logging(snakemake)  # noqa: F821

@@ -79,8 +79,7 @@ COMPARISON_METRICS = ("travel_time_s", "stops_per_trip", "traction_kj", "fuel_co
 def comparison_tables(plant_cfg: Mapping[str, Any], traffic: Mapping, eco: Mapping,
                       runs: Mapping[str, Mapping[str, str]], egos: Sequence[Mapping[str, str]],
                       route_length_m: float, out_csv: Path | str, out_queue_csv: Path | str,
-                      out_json: Path | str, out_png: Path | str | None = None,
-                      out_pdf: Path | str | None = None) -> pd.DataFrame:
+                      out_json: Path | str) -> pd.DataFrame:
     """The eco-tagged vehicles under no planning / SUMO's GLOSA device / our planner, and each
     ego (normal vs eco): travel time, stops, traction energy, fuel with the rule-based baseline
     (Cases I / II), cut-ins and slow time while not queued, with the savings against no planning;
@@ -151,9 +150,6 @@ def comparison_tables(plant_cfg: Mapping[str, Any], traffic: Mapping, eco: Mappi
     atomic_write_text(q.to_csv(index=False, float_format="%.4g"), out_queue_csv)
     atomic_write_json({"trips": df.to_dict(orient="records"), "queue": q.to_dict(orient="records"),
                        "common_ids": common}, out_json)
-    if out_png is not None:
-        from iptm.report.eco_figures import write_comparison
-        write_comparison(df, out_png, out_pdf)
     log.info("eco comparison:\n%s", df.round(2).to_string(index=False))
     return df
 
