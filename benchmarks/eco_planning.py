@@ -22,14 +22,14 @@ from pathlib import Path
 import numpy as np
 
 from iptm.config import load_config, validate_group
-from iptm.eco.planner import PlannerParams, SpeedPlanner
-from iptm.eco.queue import QueueParams, SignalTiming, Snapshot, intersection_windows
+from iptm.eco.planner import SpeedPlanner
+from iptm.eco.queue import SignalTiming, Snapshot, intersection_windows
 
 
 def bench_planner(eco, n: int = 300, seed: int = 0) -> dict:
     rng = np.random.default_rng(seed)
-    qp = QueueParams.from_config(eco.queue)
-    pl = SpeedPlanner(PlannerParams.from_config(eco.planner))
+    qp = eco.queue
+    pl = SpeedPlanner(eco.planner)
     sigs = [SignalTiming("A", 600.0, 100.0, 0.0, 40.0, 56.0, 4.0),
             SignalTiming("B", 1500.0, 100.0, 57.0, 40.0, 56.0, 4.0),
             SignalTiming("C", 1725.0, 100.0, 71.0, 40.0, 56.0, 4.0)]

@@ -10,12 +10,12 @@ from iptm.config import load_config, validate_group
 from iptm.eco.config import Planner
 from iptm.eco.following import count_cutins, off_plan_flags, slow_not_queued, smoothness, vehicle_stats
 from iptm.eco.idm import IdmParams, idm_accel
-from iptm.eco.planner import LeadForecast, PlannerParams, SpeedPlanner
+from iptm.eco.planner import LeadForecast, SpeedPlanner
 
 IDM = IdmParams(accel_mps2=2.6, delta=4.0, tau_s=1.0, min_gap_m=2.5, decel_mps2=4.5, length_m=5.0)
 CF = SimpleNamespace(accel_mps2=2.6, decel_mps2=4.5, min_gap_m=2.5, tau_s=1.0)
 ECO = validate_group("eco", load_config([])["eco"])
-PRM = PlannerParams.from_config(ECO.planner)
+PRM = ECO.planner
 
 
 def obs_log(v, cmd, **cols):
@@ -103,7 +103,7 @@ def test_leader_far_ahead_does_not_hold_the_plan_back(gamma):
     """Issue 18: with IDM's interaction term taken as 1/gamma^2 whenever any leader was within
     range, follow_gap_factor = 1 (allowed by the schema) left no acceleration behind a leader and
     gridlocked the corridor. A leader 120 m ahead at the allowed speed must not slow the plan."""
-    pl = SpeedPlanner(PlannerParams.from_config({**ECO.planner.model_dump(), "follow_gap_factor": gamma}), IDM)
+    pl = SpeedPlanner(Planner(**{**ECO.planner.model_dump(), "follow_gap_factor": gamma}), IDM)
     lead = LeadForecast.constant_speed(120.0, 17.0)
     plan = pl.plan(0.0, 0.0, 5.0, [], v_max_mps=17.0, leader=lead, v0_idm_mps=17.0)
     assert plan.speed_at(15.0) > 14.0

@@ -4,12 +4,17 @@ import math
 import numpy as np
 import pytest
 
-from iptm.eco.planner import PlannerParams, SpeedPlanner, earliest_arrival_s
+from iptm.eco.config import Planner
+from iptm.eco.planner import SpeedPlanner, earliest_arrival_s
 from iptm.eco.queue import SignalTiming
 
-PRM = PlannerParams(dt_s=1.0, fine_s=30.0, coarse_dt_s=3.0, horizon_s=120.0, h_max=30, max_intersections=3, a_max_mps2=1.5,
-                    a_min_mps2=-2.0, v_max_mps=20.0, w_speed=0.02, w_jerk=0.5, w_slack=1000.0,
-                    stop_gap_m=1.0, v_crawl_min_mps=5.0, max_window_tries=4, solver="daqp")
+# a planner without the leader terms (leader_aware off, no follow pull)
+PRM = Planner(dt_s=1.0, fine_s=30.0, coarse_dt_s=3.0, horizon_s=120.0, h_max=30, max_intersections=3, a_max_mps2=1.5,
+              a_min_mps2=-2.0, v_max_mps=20.0, w_speed=0.02, w_jerk=0.5, w_slack=1000.0,
+              stop_gap_m=1.0, v_crawl_min_mps=5.0, max_window_tries=4, solver="daqp", leader_aware=False,
+              lead_horizon_s=30.0, follow_gap_factor=1.0, w_lead_slack=1000.0, idm_accel_bound=False,
+              idm_interaction_min=0.02, stop_decel_mps2=1.5, w_follow=0.0, follow_v_min_mps=5.0,
+              follow_target_factor=1.0)
 SIG = SignalTiming("A", 400.0, 100.0, 0.0, 40.0, 55.0, 5.0)
 V_LIM = 13.9
 
@@ -120,13 +125,14 @@ def test_time_grid_fine_then_coarse():
     np.testing.assert_allclose(np.diff(tau)[:30], 1.0)
     np.testing.assert_allclose(np.diff(tau)[30:], 3.0)
     assert len(tau) == 31 + 30
-    odd = time_grid(PlannerParams(**{**PRM.__dict__, "horizon_s": 35.0, "coarse_dt_s": 4.0}))
+    odd = time_grid(Planner(**{**PRM.model_dump(), "horizon_s": 35.0, "coarse_dt_s": 4.0}))
     np.testing.assert_allclose(odd[-3:], [30.0, 34.0, 35.0])
 
 
 def test_bad_horizon_rejected():
     with pytest.raises(ValueError, match="horizon_s"):
-        SpeedPlanner(PlannerParams(**{**PRM.__dict__, "horizon_s": 1.0}))
+        # the schema refuses it too; the planner checks what it is given (model_copy: unvalidated)
+        SpeedPlanner(PRM.model_copy(update={"horizon_s": 1.0}))
 
 
 # -- issue 18: a planner that times the greens; every schema-allowed value works ----------------
@@ -162,7 +168,7 @@ def test_every_schema_bound_of_the_planner_plans_a_drive_through(name, value):
         eco = validate_group("eco", cfg)
     except ConfigError:
         pytest.skip(f"{name}={value} is refused by a cross-field rule of the schema")
-    prm = PlannerParams.from_config(eco.planner)
+    prm = eco.planner
     pl = SpeedPlanner(prm, IdmParams(2.6, 4.0, 1.0, 2.5, 4.5, 5.0))
     sig = SignalTiming("A", 200.0, 100.0, 0.0, 20.0, 75.0, 5.0)
     plan = pl.plan(0.0, 0.0, 0.0, [(sig, [(20.0, 94.0)])], v_max_mps=min(13.9, prm.v_max_mps),
@@ -179,7 +185,7 @@ def test_stop_plan_never_creeps():
     stop (accelerate, cruise, brake at stop_decel)."""
     from iptm.eco.planner import earliest_stop_s
 
-    prm = PlannerParams(**{**PRM.__dict__, "stop_decel_mps2": 1.5})
+    prm = Planner(**{**PRM.model_dump(), "stop_decel_mps2": 1.5})
     pl = SpeedPlanner(prm)
     plan = pl.plan(0.0, 0.0, 2.0, [(SIG, [(300.0, 340.0)])], V_LIM)
     assert plan.stops

@@ -4,13 +4,14 @@ import numpy as np
 import pytest
 
 from iptm.config.schema import ConfigError
-from iptm.eco.queue import (QueueParams, SignalTiming, Snapshot, green_windows,
+from iptm.eco.config import QueueModel
+from iptm.eco.queue import (SignalTiming, Snapshot, green_windows,
                             intersection_windows, predict_crossings, queue_length_m)
 
 # h = 2 s, l_s = 2 s, L_jam = 7.5 m, w2 = 5 m/s
-PRM = QueueParams(sat_headway_s=2.0, startup_lost_s=2.0, jam_spacing_m=7.5, discharge_wave_mps=5.0,
-                  stop_speed_mps=1.39, v_min_approach_mps=3.0, bsm_range_m=300.0, delay_tol_s=1.0,
-                  accel_mps2=1.5)
+PRM = QueueModel(sat_headway_s=2.0, startup_lost_s=2.0, jam_spacing_m=7.5, discharge_wave_mps=5.0,
+                 stop_speed_mps=1.39, v_min_approach_mps=3.0, bsm_range_m=300.0, delay_tol_s=1.0,
+                 accel_mps2=1.5, yellow_pass_s=0.0)
 # red [0, 40), green [40, 95), yellow [95, 100); stop line at 400 m
 SIG = SignalTiming("A", 400.0, 100.0, 0.0, 40.0, 55.0, 5.0)
 
@@ -153,7 +154,7 @@ def test_yellow_is_not_green_except_for_a_vehicle_that_cannot_stop():
     # SIG: green [40, 95), yellow [95, 100). The old helper counted the whole yellow as green.
     assert _green_containing(SIG, 97.0) is None
     assert _green_containing(SIG, 90.0) == (40.0, 95.0)
-    prm1 = QueueParams(**{**PRM.__dict__, "yellow_pass_s": 1.0})
+    prm1 = QueueModel(**{**PRM.model_dump(), "yellow_pass_s": 1.0})
     assert _green_containing(SIG, 95.5, prm1.yellow_pass_s) == (40.0, 96.0)
     assert _green_containing(SIG, 96.5, prm1.yellow_pass_s) is None
     # a free vehicle reaching the line at 97 s (yellow) waits for the next green and crosses

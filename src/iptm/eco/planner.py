@@ -61,46 +61,12 @@ from typing import Sequence
 import casadi as ca
 import numpy as np
 
+from iptm.eco.config import Planner
 from iptm.eco.idm import IdmParams
 from iptm.eco.queue import SignalTiming
 
-__all__ = ["IdmParams", "LeadForecast", "Plan", "PlannerParams", "SpeedPlanner", "earliest_arrival_s",
+__all__ = ["IdmParams", "LeadForecast", "Plan", "Planner", "SpeedPlanner", "earliest_arrival_s",
            "earliest_stop_s", "time_grid"]
-
-
-@dataclass(frozen=True)
-class PlannerParams:
-    dt_s: float
-    fine_s: float
-    coarse_dt_s: float
-    horizon_s: float
-    h_max: int
-    max_intersections: int
-    a_max_mps2: float
-    a_min_mps2: float
-    v_max_mps: float
-    w_speed: float
-    w_jerk: float
-    w_slack: float
-    stop_gap_m: float
-    v_crawl_min_mps: float
-    max_window_tries: int
-    solver: str
-    leader_aware: bool = False
-    lead_horizon_s: float = 30.0
-    follow_gap_factor: float = 1.0
-    w_lead_slack: float = 1000.0
-    idm_accel_bound: bool = False
-    idm_interaction_min: float = 0.02
-    stop_decel_mps2: float = 1.5
-    w_follow: float = 0.0
-    follow_v_min_mps: float = 5.0
-    follow_target_factor: float = 1.0
-
-    @classmethod
-    def from_config(cls, p) -> "PlannerParams":
-        d = p.model_dump() if hasattr(p, "model_dump") else dict(p)
-        return cls(**d)
 
 
 @dataclass(frozen=True)
@@ -163,7 +129,7 @@ def _position_at(plan: Plan, t_s: float) -> float:
     return plan.x_m[k] + vk * d + (vk1 - vk) * d * d / (2 * h)
 
 
-def time_grid(prm: PlannerParams) -> np.ndarray:
+def time_grid(prm: Planner) -> np.ndarray:
     """Plan grid tau_k (s from the plan start): ``dt_s`` steps up to ``fine_s``, then steps of
     ``coarse_dt_s`` (the last one shortened) up to ``horizon_s``."""
     fine_end = min(prm.fine_s, prm.horizon_s)
@@ -208,7 +174,7 @@ def earliest_stop_s(dist_m: float, v0_mps: float, v_max_mps: float, a_max_mps2: 
 class SpeedPlanner:
     """Builds the QP solver once (fixed shape) and plans from any state."""
 
-    def __init__(self, prm: PlannerParams, idm: IdmParams | None = None):
+    def __init__(self, prm: Planner, idm: IdmParams | None = None):
         self.prm = prm
         self.idm = idm
         if (prm.leader_aware or prm.idm_accel_bound) and idm is None:

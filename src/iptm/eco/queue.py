@@ -41,6 +41,7 @@ from typing import Iterable, Literal, Mapping, Sequence
 import numpy as np
 
 from iptm.config.schema import ConfigError
+from iptm.eco.config import QueueModel
 
 
 @dataclass(frozen=True)
@@ -132,26 +133,6 @@ class SignalTiming:
 
 
 @dataclass(frozen=True)
-class QueueParams:
-    sat_headway_s: float
-    startup_lost_s: float
-    jam_spacing_m: float
-    discharge_wave_mps: float
-    stop_speed_mps: float
-    v_min_approach_mps: float
-    bsm_range_m: float
-    delay_tol_s: float
-    accel_mps2: float
-    yellow_pass_s: float = 0.0
-
-    @classmethod
-    def from_config(cls, q) -> "QueueParams":
-        """From the validated ``eco.queue`` model or its dict."""
-        d = q.model_dump() if hasattr(q, "model_dump") else dict(q)
-        return cls(**d)
-
-
-@dataclass(frozen=True)
 class Crossings:
     """Predicted stop-line crossings of the vehicles ahead (ordered from the stop line)."""
 
@@ -180,7 +161,7 @@ def _next_green(sig: SignalTiming, t: float) -> tuple[float, float]:
     raise ConfigError(f"signal {sig.name!r} has no green (green_s={sig.green_s})")
 
 
-def free_arrival_s(t_now_s: float, dist_m: np.ndarray, v_mps: np.ndarray, prm: QueueParams,
+def free_arrival_s(t_now_s: float, dist_m: np.ndarray, v_mps: np.ndarray, prm: QueueModel,
                    v_free_mps: float | None) -> np.ndarray:
     """Free stop-line arrival of each vehicle: standing ones are at the queue now; moving ones
     accelerate at ``accel_mps2`` up to ``v_free_mps`` (closed form), or, without a free-flow
@@ -202,7 +183,7 @@ def free_arrival_s(t_now_s: float, dist_m: np.ndarray, v_mps: np.ndarray, prm: Q
 
 
 def predict_crossings(sig: SignalTiming, t_now_s: float, dist_m: Sequence[float],
-                      v_mps: Sequence[float], prm: QueueParams,
+                      v_mps: Sequence[float], prm: QueueModel,
                       arrival_s: Sequence[float] | None = None,
                       v_free_mps: float | None = None,
                       weights: Sequence[float] | None = None) -> Crossings:
@@ -264,7 +245,7 @@ def predict_crossings(sig: SignalTiming, t_now_s: float, dist_m: Sequence[float]
 
 
 def green_windows(sig: SignalTiming, t_now_s: float, t_to_s: float, last_crossing_s: float,
-                  prm: QueueParams, close_at: Literal["yellow_onset", "red_onset"],
+                  prm: QueueModel, close_at: Literal["yellow_onset", "red_onset"],
                   start_margin_s: float, end_margin_s: float) -> list[tuple[float, float]]:
     """Green windows ``(lo, hi)`` of the eco vehicle between ``t_now_s`` and ``t_to_s``.
 
@@ -281,7 +262,7 @@ def green_windows(sig: SignalTiming, t_now_s: float, t_to_s: float, last_crossin
 
 
 def queue_length_m(cr: Crossings, sig: SignalTiming, t_now_s: float, t_s: float,
-                   dist_m: Sequence[float], v_mps: Sequence[float], prm: QueueParams) -> float:
+                   dist_m: Sequence[float], v_mps: Sequence[float], prm: QueueModel) -> float:
     """Estimated queue length (stop line to the rear of the farthest standing vehicle) at time
     ``t_s >= t_now_s`` from the crossing prediction of one lane. At ``t_s = t_now_s`` this is the
     nowcast from the standing vehicles in the snapshot; later times use the SPM queue growth
@@ -328,7 +309,7 @@ class Snapshot:
 
 
 def intersection_windows(signals: Sequence[SignalTiming], snap: Snapshot, ego_pos_m: float,
-                         ego_lane: int, t_to_s: float, prm: QueueParams,
+                         ego_lane: int, t_to_s: float, prm: QueueModel,
                          close_at: Literal["yellow_onset", "red_onset"], start_margin_s: float,
                          end_margin_s: float, v_free_mps: float, ego_id: str | None = None,
                          max_intersections: int = 3,

@@ -42,8 +42,8 @@ import pandas as pd
 from iptm.eco.config import EcoConfig
 from iptm.eco.idm import IdmParams, Signal, legacy_displacement, predict_platoon
 from iptm.eco.lanes import Approach, approaches_from_sumo
-from iptm.eco.planner import LeadForecast, Plan, PlannerParams, SpeedPlanner
-from iptm.eco.queue import (QueueParams, SignalTiming, Snapshot, intersection_windows,
+from iptm.eco.planner import LeadForecast, Plan, SpeedPlanner
+from iptm.eco.queue import (SignalTiming, Snapshot, intersection_windows,
                             predict_crossings, queue_length_m)
 from iptm.traffic.simulate import StepHook
 
@@ -96,8 +96,8 @@ class EcoDrivingHook(StepHook):
         if control not in ("all", "switched", "none"):
             raise ValueError(f"control={control!r}; allowed: 'all', 'switched', 'none'")
         self.cfg = eco
-        self.qprm = QueueParams.from_config(eco.queue)
-        self.pprm = PlannerParams.from_config(eco.planner)
+        self.qprm = eco.queue
+        self.pprm = eco.planner
         self.planner: SpeedPlanner | None = None      # built in on_start (needs the IDM parameters)
         self.record_ids = frozenset(record_ids)
         self.validate_queues = validate_queues
