@@ -1,10 +1,11 @@
 """Snakemake: one SIMULATED stand-in drive (rule catalyst_standin_drive)."""
-import logging
-
 from iptm.catalyst_id.run import generate_standin_drive
+from iptm.pipeline.script import mock_snakemake, setup_logging
 
-logging.basicConfig(filename=snakemake.log[0], level=logging.INFO,  # noqa: F821
-                    format="%(asctime)s %(levelname)s %(name)s: %(message)s")
-sm = snakemake  # noqa: F821
+if "snakemake" not in globals():  # run on its own: python workflow/scripts/catalyst_standin.py [--help]
+    snakemake = mock_snakemake("catalyst_standin_drive", drive="a_udds_cold")
+
+sm = snakemake
+setup_logging(sm)
 generate_standin_drive(sm.params.model, sm.params.drive, sm.params.index, sm.params.seed,
                        sm.params.slices, sm.output.drive, sm.input.get("trip"))

@@ -1,15 +1,13 @@
 """Rule cycle_figure: speed, SOC, T_cl, T_cat of the baseline cycle run."""
-import sys
-from pathlib import Path
+from iptm.io import read_parquet
+from iptm.pipeline.script import mock_snakemake, setup_logging
+from iptm.report.states import plot_states
+from iptm.report.style import save
 
-sys.path.insert(0, str(Path(__file__).parent))
-from _common import setup_logging  # noqa: E402
+if "snakemake" not in globals():  # run on its own: python workflow/scripts/cycle_figure.py [--help]
+    snakemake = mock_snakemake("cycle_figure")
 
-from iptm.io import read_parquet  # noqa: E402
-from iptm.report.states import plot_states  # noqa: E402
-from iptm.report.style import save  # noqa: E402
-
-setup_logging(snakemake)  # noqa: F821
-traj = read_parquet(snakemake.input.trajectory)  # noqa: F821
-fig = plot_states({"rule-based baseline": traj}, snakemake.params.constraints, snakemake.params.title)  # noqa: F821
-save(fig, snakemake.output.png, snakemake.output.pdf)  # noqa: F821
+setup_logging(snakemake)
+traj = read_parquet(snakemake.input.trajectory)
+fig = plot_states({"rule-based baseline": traj}, snakemake.params.constraints, snakemake.params.title)
+save(fig, snakemake.output.png, snakemake.output.pdf)

@@ -1,13 +1,11 @@
 """Rule eco_compare_run: one corridor run (normal / glosa / eco) of the eco-driving comparison."""
-import sys
-from pathlib import Path
+from iptm.eco.stage import compare_run
+from iptm.pipeline.script import mock_snakemake, setup_logging
 
-sys.path.insert(0, str(Path(__file__).parent))
-from _common import setup_logging  # noqa: E402
+if "snakemake" not in globals():  # run on its own: python workflow/scripts/eco_compare_run.py [--help]
+    snakemake = mock_snakemake("eco_compare_run", mode="normal")
 
-from iptm.eco.stage import compare_run  # noqa: E402
-
-sm = snakemake  # noqa: F821
+sm = snakemake
 setup_logging(sm)
 compare_run(sm.params.traffic, sm.params.eco, sm.wildcards.mode, sm.input.network, sm.input.signals,
             sm.output.trajectories, sm.output.summary, sm.output.queue_est, sm.output.queue_xml,

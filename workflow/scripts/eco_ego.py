@@ -1,13 +1,11 @@
 """Rule eco_ego: the ego counterfactual (same seed and departure, the ego driving eco)."""
-import sys
-from pathlib import Path
+from iptm.eco.stage import ego
+from iptm.pipeline.script import mock_snakemake, setup_logging
 
-sys.path.insert(0, str(Path(__file__).parent))
-from _common import setup_logging  # noqa: E402
+if "snakemake" not in globals():  # run on its own: python workflow/scripts/eco_ego.py [--help]
+    snakemake = mock_snakemake("eco_ego", trip="bin7")
 
-from iptm.eco.stage import ego  # noqa: E402
-
-sm = snakemake  # noqa: F821
+sm = snakemake
 setup_logging(sm)
 ego(sm.params.traffic, sm.params.eco, sm.input.network, sm.input.signals, sm.input.ego,
     sm.output.trip, sm.output.plans, sm.output.summary, sumo_log=sm.log.sumo)

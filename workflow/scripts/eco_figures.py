@@ -1,17 +1,17 @@
 """Rule eco_figures: time-space diagrams with the signal phases: normal vs eco ego trips, and six
 eco-tagged vehicles of the base run against their normal-driving selves."""
 import json
-import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).parent))
-from _common import setup_logging  # noqa: E402
+from iptm.eco.stage import fleet_figure_vehicles
+from iptm.io import read_parquet
+from iptm.pipeline.script import mock_snakemake, setup_logging
+from iptm.report.eco_figures import write_fleet_time_space, write_time_space
 
-from iptm.eco.stage import fleet_figure_vehicles  # noqa: E402
-from iptm.io import read_parquet  # noqa: E402
-from iptm.report.eco_figures import write_fleet_time_space, write_time_space  # noqa: E402
+if "snakemake" not in globals():  # run on its own: python workflow/scripts/eco_figures.py [--help]
+    snakemake = mock_snakemake("eco_figures")
 
-sm = snakemake  # noqa: F821
+sm = snakemake
 setup_logging(sm)
 signals = json.loads(Path(sm.input.signals).read_text())
 egos = []

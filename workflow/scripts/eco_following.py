@@ -1,14 +1,14 @@
 """Rule eco_following: how the eco vehicles drive their plans and what it costs them (issue 18)."""
 import json
-import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).parent))
-from _common import setup_logging  # noqa: E402
+from iptm.eco.stage import following_report
+from iptm.pipeline.script import mock_snakemake, setup_logging
 
-from iptm.eco.stage import following_report  # noqa: E402
+if "snakemake" not in globals():  # run on its own: python workflow/scripts/eco_following.py [--help]
+    snakemake = mock_snakemake("eco_following")
 
-sm = snakemake  # noqa: F821
+sm = snakemake
 setup_logging(sm)
 n = len(sm.params.bins)
 egos = [{"ego_json": sm.input.ego[i], "summary": sm.input.ego_summary[i], "plans": sm.input.plans[i],

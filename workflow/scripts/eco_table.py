@@ -2,15 +2,15 @@
 stops, traction, rule-based fuel, cut-ins), its figure, and the queue estimator's error against
 SUMO's --queue-output."""
 import json
-import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).parent))
-from _common import setup_logging  # noqa: E402
+from iptm.eco.stage import comparison_tables
+from iptm.pipeline.script import mock_snakemake, setup_logging
 
-from iptm.eco.stage import comparison_tables  # noqa: E402
+if "snakemake" not in globals():  # run on its own: python workflow/scripts/eco_table.py [--help]
+    snakemake = mock_snakemake("eco_table")
 
-sm = snakemake  # noqa: F821
+sm = snakemake
 setup_logging(sm)
 modes = list(sm.params.modes)
 runs = {m: {"trajectories": sm.input.trajectories[i], "summary": sm.input.summaries[i],

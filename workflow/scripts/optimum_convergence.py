@@ -1,14 +1,12 @@
 """Rule optimum_convergence: the DP's grid convergence table (default vs refined grid, every trip)."""
-import sys
-from pathlib import Path
+from iptm.io import atomic_write_text
+from iptm.optimum.convergence import convergence_table
+from iptm.pipeline.script import mock_snakemake, setup_logging
 
-sys.path.insert(0, str(Path(__file__).parent))
-from _common import setup_logging  # noqa: E402
+if "snakemake" not in globals():  # run on its own: python workflow/scripts/optimum_convergence.py [--help]
+    snakemake = mock_snakemake("optimum_convergence")
 
-from iptm.io import atomic_write_text  # noqa: E402
-from iptm.optimum.convergence import convergence_table  # noqa: E402
-
-sm = snakemake  # noqa: F821
+sm = snakemake
 log = setup_logging(sm)
 table = convergence_table(zip(sm.input.default, sm.input.refined))
 atomic_write_text(table.to_csv(index=False, float_format="%.4f"), sm.output.csv)

@@ -1,22 +1,23 @@
 """Rule optimum_gap: every run's gap to the DP optimum of its trip (table, two figures), and the
 30 s windows where the exact-preview MPC loses most against the DP (table)."""
 import json
-import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).parent))
-import pandas as pd  # noqa: E402
-from _common import setup_logging  # noqa: E402
+import pandas as pd
 
-from iptm.config import validate_group  # noqa: E402
-from iptm.io import atomic_write_text, read_parquet  # noqa: E402
-from iptm.optimum import figures as fg  # noqa: E402
-from iptm.optimum.convergence import grid_errors  # noqa: E402
-from iptm.optimum.gap import cumulative_difference, gap_table, loss_windows  # noqa: E402
-from iptm.report.style import save  # noqa: E402
+from iptm.config import validate_group
+from iptm.io import atomic_write_text, read_parquet
+from iptm.optimum import figures as fg
+from iptm.optimum.convergence import grid_errors
+from iptm.optimum.gap import cumulative_difference, gap_table, loss_windows
+from iptm.pipeline.script import mock_snakemake, setup_logging
+from iptm.report.style import save
 
-log = setup_logging(snakemake)  # noqa: F821
-inp, out, p = snakemake.input, snakemake.output, snakemake.params  # noqa: F821
+if "snakemake" not in globals():  # run on its own: python workflow/scripts/optimum_gap.py [--help]
+    snakemake = mock_snakemake("optimum_gap")
+
+log = setup_logging(snakemake)
+inp, out, p = snakemake.input, snakemake.output, snakemake.params
 gap = gap_table(inp.summaries, p.cfg["case"]["cases"], grid_errors(pd.read_csv(inp.convergence)))
 for r in gap[gap.below_dp].itertuples():
     log.warning("%s: %.2f %% below the DP optimum of its trip, beyond the DP's grid error (%.3f %%)", r.run_id,

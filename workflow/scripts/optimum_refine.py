@@ -1,15 +1,14 @@
 """Rule optimum_refine: the DP of one trip at a refined grid (dp.check_refine), its policy on the plant."""
 import json
-import sys
-from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).parent))
-from _common import setup_logging  # noqa: E402
+from iptm.io import atomic_write_text, read_parquet
+from iptm.optimum.convergence import refined_run
+from iptm.pipeline.script import mock_snakemake, setup_logging
 
-from iptm.io import atomic_write_text, read_parquet  # noqa: E402
-from iptm.optimum.convergence import refined_run  # noqa: E402
+if "snakemake" not in globals():  # run on its own: python workflow/scripts/optimum_refine.py [--help]
+    snakemake = mock_snakemake("optimum_refine", trip="bin7", drive="normal")
 
-sm = snakemake  # noqa: F821
+sm = snakemake
 log = setup_logging(sm)
 v = read_parquet(sm.input.trip, ["t_s", "v_mps"])["v_mps"].to_numpy(float)
 out = refined_run(sm.params.cfg, v, float(sm.params.cfg["dp"]["check_refine"]))

@@ -1,17 +1,18 @@
 """Rule readme_results: RES/README_results.md, the README's result blocks from this run's tables."""
-import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).parent))
-import pandas as pd  # noqa: E402
-import yaml  # noqa: E402
-from _common import setup_logging  # noqa: E402
+import pandas as pd
+import yaml
 
-from iptm.io import atomic_write_text  # noqa: E402
-from iptm.report import readme  # noqa: E402
+from iptm.io import atomic_write_text
+from iptm.pipeline.script import mock_snakemake, setup_logging
+from iptm.report import readme
 
-log = setup_logging(snakemake)  # noqa: F821
-inp, out = snakemake.input, snakemake.output  # noqa: F821
+if "snakemake" not in globals():  # run on its own: python workflow/scripts/readme_results.py [--help]
+    snakemake = mock_snakemake("readme_results")
+
+log = setup_logging(snakemake)
+inp, out = snakemake.input, snakemake.output
 tol = yaml.safe_load(Path(inp.tolerances).read_text())
 blocks = {"reproduction_status": readme.reproduction_status(pd.read_csv(inp.claims), tol),
           "optimum_gap": readme.optimum_gap(pd.read_csv(inp.gap)),

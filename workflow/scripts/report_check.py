@@ -1,18 +1,19 @@
 """Rule tolerance_check: results/tables/verdicts.csv (paper bands + regression vs our reference)."""
-import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).parent))
-import pandas as pd  # noqa: E402
-import yaml  # noqa: E402
-from _common import setup_logging  # noqa: E402
+import pandas as pd
+import yaml
 
-from iptm.io import atomic_write_text  # noqa: E402
-from iptm.pipeline.check import run_checks  # noqa: E402
-from iptm.report.readme import readme_checks  # noqa: E402
+from iptm.io import atomic_write_text
+from iptm.pipeline.check import run_checks
+from iptm.pipeline.script import mock_snakemake, setup_logging
+from iptm.report.readme import readme_checks
 
-log = setup_logging(snakemake)  # noqa: F821
-inp = snakemake.input  # noqa: F821
+if "snakemake" not in globals():  # run on its own: python workflow/scripts/report_check.py [--help]
+    snakemake = mock_snakemake("tolerance_check")
+
+log = setup_logging(snakemake)
+inp = snakemake.input
 tol = yaml.safe_load(Path(inp.tolerances).read_text())
 refs = list(inp.reference)  # an input when tests/reference/ has one for this traffic and sweep
 reference = pd.read_csv(refs[0]) if refs else None
@@ -26,4 +27,4 @@ if inp.readme:  # the default config: README.md's generated blocks show this run
     failures += [f"readme {r.item}: {r.ours}" for r in rows.itertuples() if r.verdict == "FAIL"]
 for f in failures:
     log.error("FAIL %s", f)
-atomic_write_text(table.to_csv(index=False), snakemake.output.csv)  # noqa: F821
+atomic_write_text(table.to_csv(index=False), snakemake.output.csv)

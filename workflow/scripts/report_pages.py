@@ -1,20 +1,21 @@
 """Rule report_pages: an HTML page per table of `all`, the provenance page, RES/report/contents.csv."""
 import json
-import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).parent))
-import pandas as pd  # noqa: E402
-import yaml  # noqa: E402
-from _common import setup_logging  # noqa: E402
+import pandas as pd
+import yaml
 
-from iptm.io import atomic_write_text  # noqa: E402
-from iptm.pipeline.provenance import provenance  # noqa: E402
-from iptm.report.contents import entry  # noqa: E402
-from iptm.report.html_pages import claims_page, provenance_page, table_page  # noqa: E402
+from iptm.io import atomic_write_text
+from iptm.pipeline.provenance import provenance
+from iptm.pipeline.script import mock_snakemake, setup_logging
+from iptm.report.contents import entry
+from iptm.report.html_pages import claims_page, provenance_page, table_page
 
-log = setup_logging(snakemake)  # noqa: F821
-inp, out, p = snakemake.input, snakemake.output, snakemake.params  # noqa: F821
+if "snakemake" not in globals():  # run on its own: python workflow/scripts/report_pages.py [--help]
+    snakemake = mock_snakemake("report_pages")
+
+log = setup_logging(snakemake)
+inp, out, p = snakemake.input, snakemake.output, snakemake.params
 tables = {Path(t).name: t for t in p.tables}
 verdicts = pd.read_csv(tables["verdicts.csv"])
 known = yaml.safe_load(Path(inp.tolerances).read_text()).get("known_misses") or {}

@@ -1,13 +1,11 @@
 """Rule summary_table: results/tables/summary.csv, one row per run."""
-import sys
-from pathlib import Path
+from iptm.io import atomic_write_text
+from iptm.pipeline.script import mock_snakemake, setup_logging
+from iptm.pipeline.tables import summary_table
 
-sys.path.insert(0, str(Path(__file__).parent))
-from _common import setup_logging  # noqa: E402
+if "snakemake" not in globals():  # run on its own: python workflow/scripts/report_summary.py [--help]
+    snakemake = mock_snakemake("summary_table")
 
-from iptm.io import atomic_write_text  # noqa: E402
-from iptm.pipeline.tables import summary_table  # noqa: E402
-
-setup_logging(snakemake)  # noqa: F821
-df = summary_table(snakemake.input.summaries)  # noqa: F821
-atomic_write_text(df.to_csv(index=False, float_format="%.6g"), snakemake.output.csv)  # noqa: F821
+setup_logging(snakemake)
+df = summary_table(snakemake.input.summaries)
+atomic_write_text(df.to_csv(index=False, float_format="%.6g"), snakemake.output.csv)

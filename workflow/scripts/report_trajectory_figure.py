@@ -1,15 +1,13 @@
 """Rule trajectory_figure: one bin and scenario, its cases overlaid."""
-import sys
-from pathlib import Path
+from iptm.io import read_parquet
+from iptm.pipeline.script import mock_snakemake, setup_logging
+from iptm.report.states import plot_states
+from iptm.report.style import save
 
-sys.path.insert(0, str(Path(__file__).parent))
-from _common import setup_logging  # noqa: E402
+if "snakemake" not in globals():  # run on its own: python workflow/scripts/report_trajectory_figure.py [--help]
+    snakemake = mock_snakemake("trajectory_figure", b="7", scen="I")
 
-from iptm.io import read_parquet  # noqa: E402
-from iptm.report.states import plot_states  # noqa: E402
-from iptm.report.style import save  # noqa: E402
-
-setup_logging(snakemake)  # noqa: F821
-p = snakemake.params  # noqa: F821
-runs = {label: read_parquet(f) for label, f in zip(p.labels, snakemake.input.runs)}  # noqa: F821
-save(plot_states(runs, p.constraints, p.title), snakemake.output.png, snakemake.output.pdf)  # noqa: F821
+setup_logging(snakemake)
+p = snakemake.params
+runs = {label: read_parquet(f) for label, f in zip(p.labels, snakemake.input.runs)}
+save(plot_states(runs, p.constraints, p.title), snakemake.output.png, snakemake.output.pdf)

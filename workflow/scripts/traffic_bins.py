@@ -1,13 +1,11 @@
 """Rule traffic_bins: arrival-phase bins and the bin speed profiles."""
-import sys
-from pathlib import Path
+from iptm.pipeline.script import mock_snakemake, setup_logging
+from iptm.traffic.stage import binning
 
-sys.path.insert(0, str(Path(__file__).parent))
-from _common import setup_logging  # noqa: E402
+if "snakemake" not in globals():  # run on its own: python workflow/scripts/traffic_bins.py [--help]
+    snakemake = mock_snakemake("traffic_bins")
 
-from iptm.traffic.stage import binning  # noqa: E402
-
-setup_logging(snakemake)  # noqa: F821
-binning(snakemake.params.forecast, snakemake.input.trajectories, snakemake.input.summary,  # noqa: F821
-        snakemake.input.signals, snakemake.output.arrivals, snakemake.output.profiles,  # noqa: F821
-        snakemake.output.stops)  # noqa: F821
+setup_logging(snakemake)
+binning(snakemake.params.forecast, snakemake.input.trajectories, snakemake.input.summary,
+        snakemake.input.signals, snakemake.output.arrivals, snakemake.output.profiles,
+        snakemake.output.stops)

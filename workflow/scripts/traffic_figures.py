@@ -1,18 +1,18 @@
 """Rule traffic_figures: binned profiles, corridor map, ego trips over their forecasts."""
 import json
-import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).parent))
-from _common import setup_logging  # noqa: E402
-
-from iptm.io import read_parquet  # noqa: E402
-from iptm.report.traffic_figures import (binned_profiles_figure, corridor_map_figure,  # noqa: E402
+from iptm.io import read_parquet
+from iptm.pipeline.script import mock_snakemake, setup_logging
+from iptm.report.traffic_figures import (binned_profiles_figure, corridor_map_figure,
                                          ego_trips_figure)
-from iptm.traffic.network import NET_FILE  # noqa: E402
+from iptm.traffic.network import NET_FILE
 
-setup_logging(snakemake)  # noqa: F821
-inp, out, p = snakemake.input, snakemake.output, snakemake.params  # noqa: F821
+if "snakemake" not in globals():  # run on its own: python workflow/scripts/traffic_figures.py [--help]
+    snakemake = mock_snakemake("traffic_figures")
+
+setup_logging(snakemake)
+inp, out, p = snakemake.input, snakemake.output, snakemake.params
 signals = json.loads(Path(inp.signals).read_text())
 profiles = read_parquet(inp.profiles)
 binned_profiles_figure(profiles, Path(out.profiles_png).with_suffix(""), n_bins=p.forecast["n_bins"],

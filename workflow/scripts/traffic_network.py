@@ -1,11 +1,9 @@
 """Rule traffic_network: build the SUMO corridor, its signal programs and the demand."""
-import sys
-from pathlib import Path
+from iptm.pipeline.script import mock_snakemake, setup_logging
+from iptm.traffic.stage import build
 
-sys.path.insert(0, str(Path(__file__).parent))
-from _common import setup_logging  # noqa: E402
+if "snakemake" not in globals():  # run on its own: python workflow/scripts/traffic_network.py [--help]
+    snakemake = mock_snakemake("traffic_network")
 
-from iptm.traffic.stage import build  # noqa: E402
-
-setup_logging(snakemake)  # noqa: F821
-build(snakemake.params.traffic, snakemake.output.network, snakemake.output.signals)  # noqa: F821
+setup_logging(snakemake)
+build(snakemake.params.traffic, snakemake.output.network, snakemake.output.signals)

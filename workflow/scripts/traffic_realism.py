@@ -1,13 +1,11 @@
 """Rule traffic_realism: the corridor's realism report (issue 11)."""
-import sys
-from pathlib import Path
+from iptm.pipeline.script import mock_snakemake, setup_logging
+from iptm.traffic.stage import realism
 
-sys.path.insert(0, str(Path(__file__).parent))
-from _common import setup_logging  # noqa: E402
+if "snakemake" not in globals():  # run on its own: python workflow/scripts/traffic_realism.py [--help]
+    snakemake = mock_snakemake("traffic_realism")
 
-from iptm.traffic.stage import realism  # noqa: E402
-
-sm = snakemake  # noqa: F821
+sm = snakemake
 setup_logging(sm)
 o = sm.output
 realism(sm.params.traffic, sm.params.forecast, sm.params.eco, sm.input.trajectories, sm.input.summary,

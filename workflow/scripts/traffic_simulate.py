@@ -1,13 +1,11 @@
 """Rule traffic_simulate: the corridor's base run, eco-tagged vehicles driving their plans."""
-import sys
-from pathlib import Path
+from iptm.eco.stage import compare_run
+from iptm.pipeline.script import mock_snakemake, setup_logging
 
-sys.path.insert(0, str(Path(__file__).parent))
-from _common import setup_logging  # noqa: E402
+if "snakemake" not in globals():  # run on its own: python workflow/scripts/traffic_simulate.py [--help]
+    snakemake = mock_snakemake("traffic_simulate")
 
-from iptm.eco.stage import compare_run  # noqa: E402
-
-sm = snakemake  # noqa: F821
+sm = snakemake
 setup_logging(sm)
 compare_run(sm.params.traffic, sm.params.eco, "eco", sm.input.network, sm.input.signals,
             sm.output.trajectories, sm.output.summary, sm.output.queue_est, sm.output.queue_xml,
