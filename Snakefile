@@ -18,7 +18,7 @@
 #   input:  code=script_code("../scripts/<name>.py"),   # the same string as in `script:`
 #   params: cfg=slices("vehicle", "mpc"),                # only the config groups the rule uses
 # script_code() computes the code inputs from the script's actual imports, transitively within
-# iptm (and _common.py), as paths relative to the workflow: moving the checkout reruns nothing, a
+# iptm, as paths relative to the workflow: moving the checkout reruns nothing, a
 # change in a module reruns exactly the rules that import it. A `run:` block names its modules:
 # code=module_code("iptm.io", ...). Converting a rule written with the former hand-listed
 # `code=code("pkg", ...)` is one line: `code=script_code("<its script: string>")`.

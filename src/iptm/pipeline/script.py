@@ -136,8 +136,6 @@ def rule_job(workflow: Any, rule: str, wildcards: Mapping[str, str], check_input
     if check_inputs and missing:
         raise MockError(f"rule {rule}: input {missing[0]} does not exist ({len(missing)} missing); make it "
                         f"first: .venv/bin/snakemake -j2 {missing[0]} (with the same --config)")
-    for f in [*job.output, *job.log]:  # as Snakemake does before it starts a job
-        Path(f).parent.mkdir(parents=True, exist_ok=True)
     scriptdir = (Path(r.snakefile).parent / r.script).resolve().parent
     return Snakemake(job.input, job.output, job.params, job.wildcards, job.threads, job.resources, job.log,
                      workflow.config, r.name, None, scriptdir=str(scriptdir))
@@ -153,11 +151,15 @@ def mock_snakemake(rule: str, argv: Sequence[str] | None = None, root: str | os.
 
     args = _parse_argv(sys.argv[1:] if argv is None else argv, rule)
     rule = args.rule or rule
-    wc = {**wildcards, **_split_pairs(args.wildcards)}
-    config = parse_config(args.config)
-    root = find_root(root)
-    with open_workflow(root, config, args.configfile) as workflow:
-        sm = rule_job(workflow, rule, wc)
+    try:
+        wc = {**wildcards, **_split_pairs(args.wildcards)}
+        root = find_root(root)
+        with open_workflow(root, parse_config(args.config), args.configfile) as workflow:
+            sm = rule_job(workflow, rule, wc)
+    except MockError as e:  # one line, as argparse's own errors
+        raise SystemExit(f"error: {e}") from None
     os.chdir(root)
+    for f in [*sm.output, *sm.log]:  # as Snakemake does before it starts a job
+        Path(f).parent.mkdir(parents=True, exist_ok=True)
     logging.getLogger(__name__).info("rule %s%s outside Snakemake, in %s", rule, f" {wc}" if wc else "", root)
     return sm

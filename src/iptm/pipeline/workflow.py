@@ -2,8 +2,8 @@
 and functions apart).
 
 Code dependencies are *computed*: :func:`code_deps` parses a rule script (``ast``, nothing is
-imported or run), follows every ``import`` of an ``iptm`` module (or of a sibling helper such as
-``workflow/scripts/_common.py``) transitively, and returns the files as paths relative to the
+imported or run), follows every ``import`` of an ``iptm`` module (or of a helper module beside the
+script, ``workflow/scripts/<name>.py``) transitively, and returns the files as paths relative to the
 workflow folder, so results are reused from another checkout of the same code and a change in any
 module a rule really imports reruns it. What counts as an import:
 
@@ -132,7 +132,7 @@ class CodeIndex:
                     out.add(f)
                     out.update(self._package_inits(n))
             elif path.parent != self.src and (path.parent / f"{top}.py").is_file():
-                local.add(path.parent / f"{top}.py")  # a helper beside the script (_common.py)
+                local.add(path.parent / f"{top}.py")  # a helper module beside the script
         out.update(local)
         out.discard(path)
         return tuple(sorted(out))
