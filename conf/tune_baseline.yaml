@@ -25,8 +25,8 @@ constraints:
   # HWFET: its final stop alone returns about 1.2 % of its fuel energy.
   nec_fuel_energy_rel: 0.01
   nec_cycles: [udds]
-  # ... and the cold-start UDDS at these ambients must end the warm-up mode (issue 19: the baseline
-  # reaches its warm-up exit on the 20 F UDDS) and deliver the production warm-up: the coolant at
+  # ... and the cold-start UDDS at these ambients must end the warm-up mode (the baseline must
+  # reach its warm-up exit on the 20 F UDDS) and deliver the production warm-up: the coolant at
   # or above conf/calibration's public.warmup_t_cl_c (40 C) public.warmup_miles (1.5 mi) into the
   # cold start (owners' logs). A fuel-only objective would warm up less than a production hybrid,
   # which also heats the cabin and clears the windshield. A cold start is not held to charge

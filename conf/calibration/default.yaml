@@ -64,7 +64,7 @@ public:
     frac: [0.005, 0.015, 0.04, 0.06, 0.10, 0.14, 0.20, 0.40, 0.60, 0.80, 1.0]
     eff: [0.10, 0.26, 0.33, 0.355, 0.37, 0.38, 0.38, 0.35, 0.34, 0.33, 0.32]
   bsfc_points_kw: [5.0, 10.0, 20.0, 30.0, 50.0]   # powers at which the OOL's BSFC is compared
-# Targets (issue 19): composites within 5 %, bag ratios within 0.08, coolant at or above 40 C 1.5 mi
+# Targets: composites within 5 %, bag ratios within 0.08, coolant at or above 40 C 1.5 mi
 # into the cold start at 20 F (-6.7 C). role: fit (in the objective of iptm.sim.calibrate), held_out (predicted,
 # never fitted: shows the fit predicts what it was not fitted to), check (the fitted cold-engine and
 # thermal parameters do not act on a hot test: these test the warm plant, unfitted).

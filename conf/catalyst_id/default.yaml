@@ -1,4 +1,4 @@
-# Catalyst model (Eq. 6) identification and validation (SPEC 10.4, issue 7).
+# Catalyst model (Eq. 6) identification and validation (SPEC 10.4).
 # The paper identifies a1..a8, b1, b2 from test-vehicle drives by constrained least squares and
 # validates on other drives (Table 1). Its data are not public: the stand-in below generates
 # "logged" drives from a documented higher-fidelity catalyst model (SIMULATED, not measured).

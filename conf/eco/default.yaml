@@ -83,8 +83,8 @@ metrics:
   stop_release_mps: 3.0      # and ends above this one (hysteresis)
   validation_period_s: 5.0   # queue estimator checked against --queue-output every this many s
   validation_horizon_s: 10.0 # and its prediction this far ahead
-  follow_tol_mps: 0.5        # a step is "off the plan" if SUMO drove more than this off the command (issue 18)
-  slow_speed_mps: 5.0        # "slow" below 18 km/h (time below 5 m/s while not queued, issue 18)
+  follow_tol_mps: 0.5        # a step is "off the plan" if SUMO drove more than this off the command
+  slow_speed_mps: 5.0        # "slow" below 18 km/h (tables/eco_following.csv: time below 5 m/s not queued)
   queued_gap_m: 10.0         # slow but queued: the leader within IDM's desired gap + this, and slow itself
   cutin_gap_m: 50.0          # a leader appearing this close where there was none changed into the lane (one
                              # approached from ahead appears at control.leader_range_m)

@@ -10,8 +10,8 @@ long_stage_model: hull        # engine in the long (dt2_s) stages: indicator (as
                               # the paper) | hull (mean engine power; the engine runs at its
                               # best-efficiency point for part of the stage: fuel on the convex
                               # hull of engine-off and the OOL; see src/iptm/control/mpc.py).
-                              # Paper runs, exact preview: gap to the DP +0.25..+1.33 % -> -0.62..+0.35 %
-                              # (with the grid below; issue 14 note)
+                              # Paper runs, exact preview: gap to the DP -0.62..+0.35 % with hull and
+                              # the grid below, +0.25..+1.33 % with indicator (docs/notes/mpc_long_horizon.md)
 hull_long_stages:             # hull: the first this many long stages only (null: all), per preview.
   exact: null                 # A known demand profile: every long stage can run the engine part of
                               # the time at its best point. With the indicator beyond 6 stages the far
@@ -27,17 +27,18 @@ jit: false               # compile the NLP to C with the system compiler (faster
 long_grid:               # long-horizon stages after the H_r short ones (see MPCConfig.LongGrid)
   kind: uniform          # uniform: dt2_s stages (paper); graded: first_s * growth^i s, capped at max_s.
                          # graded 1 s x 1.25^i <= 10 s measured slower and no closer to the optimum
-                         # (issue 14 note): uniform kept
+                         # than uniform (docs/notes/mpc_long_horizon.md)
   first_s: 1             # graded: first long stage (s)
   growth: 1.25           # graded: ratio of consecutive stage durations
   max_s: 10              # graded: longest stage (s)
   anchor: trip           # uniform: now (boundaries slide with the short range, the paper) | trip
                          # (boundaries at multiples of dt2_s of trip time: the same stages every
-                         # solve; exact-preview gap to the DP mean +0.82 -> +0.48 %, issue 14 note)
+                         # solve; mean exact-preview gap to the DP +0.48 % vs +0.82 % with now,
+                         # docs/notes/mpc_long_horizon.md)
   far_after_s: 60        # anchor trip: beyond this many s of long horizon, stages of far_s
   far_s: 20              #   (boundaries at multiples of far_s of trip time; null: dt2_s to the end).
-                         # 20 s: worst-run median 14.4 -> 9.2 ms, exact gaps unchanged; 30 s: 7.6 ms
-                         # but one exact run +3.1 % (issue 14 note)
+                         # 20 s: worst-run median 9.2 ms vs 14.4 ms with dt2_s to the end, same exact
+                         # gaps; 30 s: 7.6 ms but one exact run +3.1 % (docs/notes/mpc_long_horizon.md)
 compile:                 # compiled NLP cached on disk by structure hash (iptm.control.nlp_cache)
   mode: cached           # off | cached (a cache miss runs the interpreted NLP and logs it); the
                          # pipeline's mpc_compile rule compiles every structure of the sweep ahead
@@ -48,7 +49,7 @@ compile:                 # compiled NLP cached on disk by structure hash (iptm.c
   flags: ["-O2"]         # ours: about 10 s per NLP structure; no -ffast-math (results stay IEEE)
   interpreted: mapped    # without a compiled library: mapped (the compiled code's own operations:
                          # bitwise the same run with or without the cache; 1.6x slower than
-                         # expanded) | expanded (SX, the issue 5 NLP)
+                         # expanded) | expanded (SX, as mpc=legacy)
 departure_solve: true    # solve the first (cold) problem before departure, not as an on-road step
                          # (a real controller solves while parked; step 0 warm-starts from it)
 capacities: ladder       # trip: n_max from the first preview, n_max/f, ...; ladder: fixed
@@ -98,9 +99,10 @@ warm_start: true         # x0, lam_x0, lam_g0 from the previous solution shifted
 cold_iter_factor: 3.0    # the departure solve (cold, before the trip) gets 3x max_iter
 warm_bound_push: 1.0e-8  # FATROP bound_push = bound_frac of warm-started solves (cold: FATROP's 1e-2).
                          # 1e-2 pushes a warm-started zero SOC slack to 0.01 SOC = 200 g of penalty;
-                         # 1e-8: iterations 15/31/46 -> 13/28/54 (median/p95/max) on the worst run,
-                         # 15/27/125 -> 12/23/33 on bin8-eco-exact-hr20 (issue 14 note). On cold
-                         # solves 1e-8 ended in worse local optima (UDDS t = 60 s: +9 %)
+                         # iterations (median/p95/max) with 1e-8 vs 1e-2: 13/28/54 vs 15/31/46 on the
+                         # worst run, 12/23/33 vs 15/27/125 on bin8-eco-exact-hr20 (benchmarks/
+                         # mpc_solve.py). On cold solves 1e-8 ended in worse local optima (UDDS
+                         # t = 60 s: +9 %)
 infeasible_slack_tol: 1.0e-3   # a plan violating a (backed-off) level by more (SOC units or C) counts as infeasible
 solver_options:
   common: {}
@@ -121,6 +123,6 @@ solver_options:
     max_iter: 60           # warm solves: p95 25-42, largest success 73 iterations on the paper runs;
                            # a longer one retries from its last iterate (fallback.retries)
     tol: 1.0e-4            # 1e-4 vs 1e-6: 11 vs 16 iterations, trip fuel within 0.1 % (UDDS 200 s)
-    mu_init: 1.0e-2        # 1e-3 cut iterations a little more but ended the exact-preview bin8-eco
-                           # H_r 20 run 2.1-2.2 % above the optimum vs 1.1 % (issue 14 note)
+    mu_init: 1.0e-2        # 1e-3 cuts iterations a little more but ends the exact-preview bin8-eco
+                           # H_r 20 run 2.1-2.2 % above the optimum vs 1.1 % (benchmarks/mpc_solve.py)
 

@@ -1,5 +1,7 @@
-# The issue 5 MPC (before issue 14), for comparison: `mpc=legacy`. benchmarks/mpc_solve.py runs it
-# beside conf/mpc/default.yaml in the same process ("old" vs "new").
+# The paper's MPC formulation, for comparison: `mpc=legacy` (receding dt2_s = 10 s long stages, the
+# on/off indicator in every stage, interpreted SX NLP, no departure solve). benchmarks/mpc_solve.py
+# runs it beside conf/mpc/default.yaml in the same process ("old" vs "new"); what the default
+# changes and why: docs/notes/mpc_long_horizon.md.
 defaults:
   - default
   - _self_

@@ -12,9 +12,10 @@
 #         the north, westbound never turns left, eastbound never turns right). The other reading
 #         that fits the T junctions (columns [EB, WB], rows [left, through, right]) sends
 #         1700-2000 veh/h westbound into Huron Pkwy (PTE's entry volume, or one calibrated to 1531
-#         through vehicles), beyond two lanes at a 56 % green: our first runs with it congested.
-#  [ISSUE] spacing estimated from PTE's plots, +-15 %: Barton-Murfin 1035, Murfin-Traverwood 865,
-#         Traverwood-Nixon 410, Nixon-Huron 225, Huron-Green 990 m (sum 3525 m = the paper's 2.2 mi).
+#         through vehicles), beyond two lanes at a 56 % green: runs with it congest.
+#  [SPEC] SPEC section 3: spacing estimated from PTE's plots, +-15 %: Barton-Murfin 1035,
+#         Murfin-Traverwood 865, Traverwood-Nixon 410, Nixon-Huron 225, Huron-Green 990 m (sum
+#         3525 m = the paper's 2.2 mi).
 #  [PAPER] SAE 2020-01-0590 section 3: 2 lanes each way, common 100 s cycle, coordinated offsets,
 #         4 h, "1531 vehicles in total, 50 of which implement eco-driving"; volumes, turning ratios
 #         and signal timing were collected in the PM rush hour, 4:00-5:00 PM.
@@ -56,7 +57,7 @@ lanes: 2                      # [PAPER] two lanes each way
 left_bay_m: 100.0             # left-turn bay on every signal approach (assumed, usual at arterial signals; length assumed)
 speed_limit_mps: 17.88        # 40 mph posted limit (assumed typical for Plymouth Rd; not from a primary source)
 side_speed_limit_mps: 13.41   # 30 mph, assumed for the side streets
-corridor_length_m: 4125.0     # entry 300 m before Green + 3525 m [ISSUE] + 300 m after Barton
+corridor_length_m: 4125.0     # entry 300 m before Green + 3525 m [SPEC] + 300 m after Barton
 cycle_s: 100.0                # [PAPER] common cycle
 yellow_s: 4.0                 # ITE change interval for ~40 mph approaches (3.5-4.5 s)
 all_red_s: 2.0                # typical red clearance
@@ -70,7 +71,7 @@ first_offset_s: 0.0
 # maximise the two corridor bandwidths (MAXBAND objective b + k b_opp by coordinate search).
 timing:
   method: webster             # explicit: main_green_s / opposite_lead_s given per intersection
-  offsets: two_way            # one_way: the ego-direction green wave only (the earlier plan)
+  offsets: two_way            # one_way: the ego-direction green wave only (SPEC section 3: two-way)
   sat_flow_vphpl: 1800.0      # SUMO IDM defaults discharge at ~2 s headway (conf/eco queue.sat_headway_s); HCM base 1900
   peak_hour_factor: 0.92      # HCM 6th ed. default PHF for urban streets; design flow = hourly volume / PHF
   min_green_s: 10.0           # pedestrian / driver-expectancy minimum (FHWA Signal Timing Manual 2nd ed.: 7-15 s)
@@ -97,31 +98,31 @@ intersections:
     side_left:  {vph: 765, lanes: 2, length_m: 300, turns: {left: 0.133, right: 0.717},  # south: Demand[5][2], column 4
                  lane_use: [r, rs, l]}   # [PTE-LINKS] two right, one through, one left link
   - name: Huron Pkwy     # PTE index 4; 4-leg. Turns: PTE beta[4]
-    pos_m: 1290.0        # +990 m [ISSUE]
+    pos_m: 1290.0        # +990 m [SPEC]
     ego_turns: {left: 0.176, right: 0.012}
     opposite_turns: {left: 0.100, right: 0.189}
     side_right: {vph: 897, lanes: 2, length_m: 300, turns: {left: 0.377, right: 0.280}}  # north: Demand[4][0]
     side_left:  {vph: 432, lanes: 2, length_m: 300, turns: {left: 0.030, right: 0.444}}  # south: Demand[4][1]
   - name: Nixon          # PTE index 3; 4-leg. Turns: PTE beta[3]
-    pos_m: 1515.0        # +225 m [ISSUE]
+    pos_m: 1515.0        # +225 m [SPEC]
     ego_turns: {left: 0.033, right: 0.193}
     opposite_turns: {left: 0.104, right: 0.016}
     side_right: {vph: 174, lanes: 1, length_m: 300, turns: {left: 0.190, right: 0.448}}  # north: Demand[3][0]
     side_left:  {vph: 390, lanes: 2, length_m: 300, turns: {left: 0.526, right: 0.423},  # south: Demand[3][1]
                  lane_use: [r, s, l]}    # [PTE-LINKS] one right, one through, one left link
   - name: Traverwood     # PTE index 2; T junction, side leg on the north (= ego's right). Turns: PTE beta[2]
-    pos_m: 1925.0        # +410 m [ISSUE]
+    pos_m: 1925.0        # +410 m [SPEC]
     ego_turns: {left: 0.000, right: 0.059}
     opposite_turns: {left: 0.031, right: 0.000}
     side_right: {vph: 180, lanes: 1, length_m: 300, turns: {left: 0.622, right: 0.378}}  # north: Demand[2][0]
   - name: Murfin         # PTE index 1; 4-leg. Turns: PTE beta[1]
-    pos_m: 2790.0        # +865 m [ISSUE]
+    pos_m: 2790.0        # +865 m [SPEC]
     ego_turns: {left: 0.040, right: 0.006}
     opposite_turns: {left: 0.024, right: 0.048}
     side_right: {vph: 326, lanes: 1, length_m: 300, turns: {left: 0.350, right: 0.595}}  # north: Demand[1][0]
     side_left:  {vph: 63, lanes: 1, length_m: 300, turns: {left: 0.286, right: 0.603}}   # south: Demand[1][1]
   - name: Barton         # PTE index 0; T junction, side leg on the north (= ego's right). Turns: PTE beta[0]
-    pos_m: 3825.0        # +1035 m [ISSUE]
+    pos_m: 3825.0        # +1035 m [SPEC]
     ego_turns: {left: 0.000, right: 0.181}
     opposite_turns: {left: 0.396, right: 0.000}
     side_right: {vph: 200, lanes: 2, length_m: 300, turns: {left: 0.270, right: 0.730}}  # north: Demand[0][1]; 2 lanes take the heavy eastbound left
@@ -139,7 +140,9 @@ n_eco: 50                     # [PAPER] 50 eco-driving vehicles among the throug
 step_length_s: 1.0            # SUMO step; IDM integrates internally (its `stepping`, 0.25 s)
 time_to_teleport_s: 300.0     # SUMO default: a vehicle stuck 300 s is teleported (counted, dropped)
 car_following:
-  model: IDM                  # SPEC section 3; Krauss's noise adds ~+-1 m/s^2 jitter [ISSUE notes]
+  model: IDM                  # SPEC section 3; SUMO's default Krauss adds random decelerations (driver
+                              # imperfection sigma 0.5: up to sigma x accel, ~1.3 m/s^2; sumo.dlr.de
+                              # car-following models)
   accel_mps2: 2.6             # SUMO passenger-car defaults (sumo.dlr.de vehicle type defaults)
   decel_mps2: 4.5
   emergency_decel_mps2: 9.0

@@ -15,9 +15,9 @@ engine:
                             # rpm (Toyota release, Oct 2015; EPA test car list: rated 96 hp); FASTSim
                             # 2016_TOYOTA_Prius_Two: fc_max_kw 71
   # Optimal operating line (min-BSFC line of a public 2ZR-FXE BSFC table, min 215 g/kWh):
-  # power kW -> speed rpm, torque Nm, BSFC g/kWh. Issue 10 asked to re-derive it from a cited
-  # measured map (EPA/ORNL/ANL benchmarking of the 2010 Prius 1.8 L): we could not obtain such a map,
-  # so the table is kept as it was (the source of its numbers is not identified further). Cross-checks
+  # power kW -> speed rpm, torque Nm, BSFC g/kWh. The source of the table's numbers is not
+  # identified further, and no cited measured map was available to re-derive it from (the
+  # EPA/ORNL/ANL benchmarking of the 2010 Prius 1.8 L would be one). Cross-checks
   # in results/tables/plant_calibration.csv: peak 38.8 % brake efficiency vs Toyota's 38.5 % for the
   # 2ZR-FXE; vs NREL FASTSim's 2016 Prius curve within 0-10 % (FASTSim: better below 10 kW, worse
   # above 15 kW). Below 10 kW fuel falls linearly to the idle point (a Willans line: 256 g/kWh at
