@@ -22,8 +22,8 @@ The script then runs in the checkout's folder (Snakemake's working directory), w
 as a previous ``snakemake`` run left them: a missing input stops it with a message naming the
 file and the command that makes it.
 
-This module imports only the standard library at the top (Snakemake lazily, inside
-:func:`mock_snakemake`): every rule's code inputs include it (``iptm.pipeline.workflow.code_deps``).
+This module imports only the standard library at the top (Snakemake lazily, inside the
+functions that need it): every rule's code inputs include it (``iptm.pipeline.workflow.code_deps``).
 """
 from __future__ import annotations
 
@@ -38,7 +38,7 @@ from typing import Any
 
 
 def setup_logging(snakemake: Any) -> logging.Logger:
-    """Send the library's logging to the rule's ``log:`` file (its first, or ``main``) and stderr."""
+    """Send the library's logging to the rule's ``log:`` file (the first; ``main`` where there are two) and stderr."""
     handlers: list[logging.Handler] = [logging.StreamHandler(sys.stderr)]
     if snakemake.log:
         handlers.append(logging.FileHandler(str(snakemake.log[0]), mode="w"))
@@ -51,12 +51,13 @@ class MockError(ValueError):
     """A script run outside Snakemake was given something its rule does not allow."""
 
 
-def _parse_argv(argv: Sequence[str], rule: str) -> argparse.Namespace:
+def _parse_argv(argv: Sequence[str], rule: str, example: Mapping[str, str]) -> argparse.Namespace:
     p = argparse.ArgumentParser(
         prog=Path(sys.argv[0]).name if sys.argv and sys.argv[0] else "script",
         description=f"Run the script of rule {rule!r} outside Snakemake (iptm.pipeline.script.mock_snakemake).")
     p.add_argument("wildcards", nargs="*", metavar="NAME=VALUE",
-                   help="wildcard values (default: the script's example)")
+                   help="wildcard values (default: the script's example"
+                   + (f": {' '.join(f'{k}={v}' for k, v in example.items())})" if example else ")"))
     p.add_argument("--rule", help=f"another rule that runs this script (default: {rule})")
     p.add_argument("--configfile", nargs="+", default=[], metavar="FILE",
                    help="Snakemake config files, as for snakemake")
@@ -149,7 +150,7 @@ def mock_snakemake(rule: str, argv: Sequence[str] | None = None, root: str | os.
     directory at the checkout, where Snakemake runs its scripts."""
     from snakemake.cli import parse_config
 
-    args = _parse_argv(sys.argv[1:] if argv is None else argv, rule)
+    args = _parse_argv(sys.argv[1:] if argv is None else argv, rule, wildcards)
     rule = args.rule or rule
     try:
         wc = {**wildcards, **_split_pairs(args.wildcards)}
