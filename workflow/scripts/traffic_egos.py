@@ -1,17 +1,15 @@
 """Rule traffic_egos: the egos of each configured bin, their normal trips and forecasts, the ego table."""
-import sys
-from pathlib import Path
+from iptm.config import validate_group
+from iptm.pipeline.script import mock_snakemake, setup_logging
+from iptm.traffic.stage import egos
 
-sys.path.insert(0, str(Path(__file__).parent))
-from _common import setup_logging  # noqa: E402
+if "snakemake" not in globals():  # run on its own: python workflow/scripts/traffic_egos.py [--help]
+    snakemake = mock_snakemake("traffic_egos")
 
-from iptm.config import validate_group  # noqa: E402
-from iptm.traffic.stage import egos  # noqa: E402
-
-setup_logging(snakemake)  # noqa: F821
-p = snakemake.params  # noqa: F821
+setup_logging(snakemake)
+p = snakemake.params
 stops = validate_group("eco", p.eco).metrics
 egos(validate_group("ego", p.ego), validate_group("forecast", p.forecast), validate_group("traffic", p.traffic),
-     snakemake.input.trajectories, snakemake.input.summary, snakemake.input.arrivals,  # noqa: F821
-     p.ego_root, validate_group("vehicle", p.vehicle), snakemake.output.table,  # noqa: F821
+     snakemake.input.trajectories, snakemake.input.summary, snakemake.input.arrivals,
+     p.ego_root, validate_group("vehicle", p.vehicle), snakemake.output.table,
      stop_speed_mps=stops.stop_speed_mps, stop_release_mps=stops.stop_release_mps)
