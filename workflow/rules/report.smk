@@ -1,9 +1,11 @@
 # Tables, claims, tolerance check and the paper's result figures (issue 6).
 
+from iptm.pipeline.sweep import horizons
+
 TOLERANCES = "conf/tolerances.yaml"  # relative to the workflow: a moved checkout reruns nothing
 REFERENCE = f"tests/reference/summary_{CFG['traffic']['name']}_{CFG['sweep']['name']}.csv"
 SWEEP_BINS = list(CFG["sweep"]["bins"])
-SWEEP_HR = sorted({h for blk in CFG["sweep"]["runs"] for h in blk["h_r"]})
+SWEEP_HR = horizons(CFG)
 FIG_HR = SWEEP_HR[0]  # the per-case figures show the sweep's shortest horizon (paper: 5 s)
 # per-bin figures draw the bin's representative ego (REP, traffic.smk) at the base conditions
 TRAJ_FIGS = [f"{RES}/figures/trajectories_bin{b}_scenario{s}.{ext}"

@@ -2,7 +2,7 @@
 
 Each group's schema (``GROUP_SCHEMAS``) checks its own keys; what one group allows depends on
 another here: the bins the traffic stage produces (``forecast.n_bins``, the egos of ``ego.bins``),
-the SOC window of ``constraints``, the MPC's horizon bounds. Every message names the key, the
+the SOC window of ``constraints``, the MPC's terminal window. Every message names the key, the
 value and what is allowed. A new cross-group rule is one more function in ``CROSS_CHECKS``.
 """
 from __future__ import annotations
@@ -10,7 +10,7 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
-from iptm.config.schema import ConfigError
+from iptm.config.schema import ConfigError, validate_group
 
 
 def _bins(cfg: Mapping[str, Any]) -> list[str]:
@@ -47,22 +47,6 @@ def _soc(cfg: Mapping[str, Any]) -> list[str]:
     return []
 
 
-def _horizons(cfg: Mapping[str, Any]) -> list[str]:
-    from iptm.control.mpc_config import MPCConfig
-
-    lo, hi = 1, None
-    for m in MPCConfig.model_fields["h_r"].metadata:
-        lo = getattr(m, "ge", None) or lo
-        hi = getattr(m, "le", None) or hi
-    errs = []
-    for i, blk in enumerate(cfg["sweep"]["runs"]):
-        bad = [h for h in blk["h_r"] if h < lo or (hi is not None and h > hi)]
-        if bad:
-            errs.append(f"sweep.runs[{i}].h_r = {list(blk['h_r'])}: horizons {bad} outside the MPC's "
-                        f"limits; allowed: {lo} <= h_r <= {hi} (as mpc.h_r)")
-    return errs
-
-
 def _terminal(cfg: Mapping[str, Any]) -> list[str]:
     """The MPC aims inside the common terminal window: its back-off must leave a window."""
     tol = cfg["constraints"]["soc_end_rel_tol"]
@@ -73,7 +57,7 @@ def _terminal(cfg: Mapping[str, Any]) -> list[str]:
     return []
 
 
-CROSS_CHECKS: list[Callable[[Mapping[str, Any]], list[str]]] = [_bins, _soc, _horizons, _terminal]
+CROSS_CHECKS: list[Callable[[Mapping[str, Any]], list[str]]] = [_bins, _soc, _terminal]
 
 
 def check_cross(cfg: Mapping[str, Any]) -> None:
@@ -88,7 +72,7 @@ def check_ignored_overrides(overrides: Sequence[str], sweep_raw: Mapping[str, An
     H_r from the sweep; only a sweep writing ``${mpc.h_r}`` follows it): say so instead."""
     keys = {o.split("=", 1)[0].lstrip("+~") for o in overrides if "=" in o}
     if "mpc.h_r" in keys and "${mpc.h_r}" not in repr(sweep_raw):
-        horizons = sorted({h for blk in cfg["sweep"]["runs"] for h in blk["h_r"]})
+        horizons = validate_group("sweep", cfg["sweep"]).horizons
         raise ConfigError(
             f"mpc.h_r = {cfg['mpc']['h_r']}: ignored by sweep {cfg['sweep']['name']!r}, whose runs fix "
             f"H_r = {horizons}; allowed: a sweep whose runs take h_r: ${{mpc.h_r}}, or "

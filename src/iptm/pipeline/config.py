@@ -6,6 +6,7 @@ from typing import Literal
 from pydantic import Field, model_validator
 
 from iptm.config.schema import Strict
+from iptm.control.mpc_config import MPCConfig
 
 
 class Case(Strict):
@@ -28,14 +29,16 @@ class CaseConfig(Strict):
 
 class SweepBlock(Strict):
     cases: list[str] = Field(min_length=1)
-    h_r: list[int] = Field(min_length=1)
+    h_r: list[int] = Field(min_length=1)   # within the MPC's limits (SweepConfig._horizons)
 
-    @model_validator(mode="after")
-    def _h(self):
-        bad = [h for h in self.h_r if h < 1]
-        if bad:
-            raise ValueError(f"h_r={bad}: the short horizon must be >= 1 step")
-        return self
+
+def _mpc_h_r_bounds() -> tuple[int, int | None]:
+    """The bounds of ``mpc.h_r`` as its schema declares them."""
+    lo, hi = 1, None
+    for m in MPCConfig.model_fields["h_r"].metadata:
+        lo = getattr(m, "ge", None) or lo
+        hi = getattr(m, "le", None) or hi
+    return lo, hi
 
 
 class ConditionVariant(Strict):
@@ -81,3 +84,22 @@ class SweepConfig(Strict):
         if dup:
             raise ValueError(f"conditions: {dup} listed more than once")
         return self
+
+    @model_validator(mode="after")
+    def _horizons(self):
+        """Every horizon of the runs is one the MPC takes (mpc.h_r's limits)."""
+        lo, hi = _mpc_h_r_bounds()
+        errs = []
+        for i, blk in enumerate(self.runs):
+            bad = [h for h in blk.h_r if h < lo or (hi is not None and h > hi)]
+            if bad:
+                errs.append(f"sweep.runs[{i}].h_r = {list(blk.h_r)}: horizons {bad} outside the MPC's "
+                            f"limits; allowed: {lo} <= h_r <= {hi} (as mpc.h_r)")
+        if errs:
+            raise ValueError("; ".join(errs))
+        return self
+
+    @property
+    def horizons(self) -> list[int]:
+        """The sweep's short horizons H_r, ascending."""
+        return sorted({int(h) for blk in self.runs for h in blk.h_r})

@@ -40,8 +40,7 @@ def sweep_trips(cfg: Mapping[str, Any]) -> list[EgoTrip]:
 
 def horizons(cfg: Mapping[str, Any]) -> list[int]:
     """The sweep's short horizons H_r, ascending."""
-    sweep = validate_group("sweep", cfg["sweep"])
-    return sorted({int(h) for blk in sweep.runs for h in blk.h_r})
+    return validate_group("sweep", cfg["sweep"]).horizons
 
 
 def _base_conditions(cfg: Mapping[str, Any]) -> dict[str, Any]:
