@@ -35,7 +35,9 @@ from iptm.config import load_config, validate_group
 from iptm.control.gap import trajectory_gap_pct
 from iptm.io import atomic_write_parquet, atomic_write_text, read_parquet
 from iptm.pipeline.sweep import expand
-from iptm.sim.run import RunSpec, execute_run
+from iptm.run.config import run_config
+from iptm.run.execute import execute_run
+from iptm.run.spec import RunSpec
 from iptm.vehicle import models as m
 
 # the ideal closed loop: the whole-trip NLP at 1 s re-solved every second
@@ -246,7 +248,7 @@ def main() -> None:
                 traj, st = _nlp_optimum(spec, cfg, trace)
                 note = f"{st.departure_iters} iterations, {st.departure_status}"
             else:
-                r = execute_run(spec, cfg, trace)
+                r = execute_run(spec, run_config(spec, cfg), trace)
                 traj = r.trajectory
                 note = f"median solve {r.summary['solve_cpu_ms_median']:.0f} ms CPU, fallbacks {r.summary['fallbacks']}"
             if traj is None:
@@ -262,7 +264,7 @@ def main() -> None:
         for name, ov in configs.items():
             cfg = _load([*a.override, *ov])
             load0 = os.getloadavg()[0]
-            r = execute_run(spec, cfg, trace, forecast=fc, eco_plans=plans)
+            r = execute_run(spec, run_config(spec, cfg), trace, forecast=fc, eco_plans=plans)
             row = {"run": spec.run_id, "config": name, "load1": round(load0, 2), **_stats(r, r.summary),
                    "compile_s": compile_s.get(name)}
             for kind, traj in optimum.get((spec.trip, spec.drive), {}).items():

@@ -10,7 +10,9 @@ from iptm.optimum.dp import DPPolicy, DPProblem, axis_grid, control_grid, interp
 from iptm.sim import PlantSetup
 from iptm.sim.cycles import load_cycle
 from iptm.sim.plant import advance, engine_outputs, resolve_arrays, simulate
-from iptm.sim.run import RunSpec, execute_run, parse_run_id
+from iptm.run.config import run_config
+from iptm.run.execute import execute_run
+from iptm.run.spec import RunSpec, parse_run_id
 
 
 def _setup(overrides=()):
@@ -133,7 +135,7 @@ def udds_runs(tmp_path_factory):
     out = tmp_path_factory.mktemp("runs")
     specs = [RunSpec("udds", "normal", "dp"), RunSpec("udds", "normal", "rule"),
              RunSpec("udds", "normal", "ecms"), RunSpec("udds", "normal", "mpc", "exact", 5)]
-    return {sp.controller: execute_run(sp, cfg, tr, out_dir=out / sp.run_id).summary for sp in specs}
+    return {sp.controller: execute_run(sp, run_config(sp, cfg), tr, out_dir=out / sp.run_id).summary for sp in specs}
 
 
 # the optimum's change between the last two grid refinements (benchmarks/dp_optimum.py, README)
@@ -159,9 +161,9 @@ def test_policy_value_is_the_plant_cost_of_the_driven_trajectory(udds_runs, tmp_
     dp = udds_runs["dp"]
     cfg = load_config()
     pen, c = cfg["dp"]["penalties"], cfg["constraints"]
-    from iptm.sim.run import RunSpec, execute_run
     tr = load_cycle("udds").iloc[:301].reset_index(drop=True)
-    r = execute_run(RunSpec("udds", "normal", "dp"), cfg, tr)
+    spec = RunSpec("udds", "normal", "dp")
+    r = execute_run(spec, run_config(spec, cfg), tr)
     t = r.trajectory
     soc, tcl, tcat = (t[x].to_numpy()[1:] for x in ("soc", "t_cl_c", "t_cat_c"))
     lo, hi = 0.6 - cfg["dp"]["soc_band"], 0.6 + cfg["dp"]["soc_band"]

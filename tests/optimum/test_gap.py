@@ -11,7 +11,7 @@ from iptm.optimum.gap import cumulative_difference, gap_table, loss_windows, spr
 def _write(tmp_path, rid, **kw):
     d = tmp_path / rid
     d.mkdir()
-    from iptm.sim.run import parse_run_id
+    from iptm.run.spec import parse_run_id
     from dataclasses import asdict
     s = {**asdict(parse_run_id(rid)), "soc_end": 0.6, **kw}
     (d / "summary.json").write_text(json.dumps(s))

@@ -5,7 +5,8 @@ import yaml
 
 from iptm.config import ConfigError, load_config
 from iptm.pipeline.check import run_checks
-from iptm.pipeline.sweep import expand, parse_run_id
+from iptm.pipeline.sweep import expand
+from iptm.run.spec import parse_run_id
 from iptm.pipeline.tables import SUMMARY_COLUMNS, claims_table, summary_row
 
 TOL = yaml.safe_load(open("conf/tolerances.yaml"))

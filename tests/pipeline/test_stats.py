@@ -12,7 +12,9 @@ from scipy.stats import percentileofscore
 from iptm.config import ConfigError, load_config
 from iptm.pipeline.check import run_checks
 from iptm.pipeline.stats import mean_ci, savings_stats, trip_savings
-from iptm.pipeline.sweep import conditions_for, expand, parse_run_id
+from iptm.pipeline.sweep import expand
+from iptm.run.config import conditions_for
+from iptm.run.spec import parse_run_id
 from iptm.pipeline.tables import SUMMARY_COLUMNS, claims_table, summary_row
 from iptm.sim.params import Conditions, Constraints
 from iptm.sim.metrics import violations

@@ -4,14 +4,16 @@
 # initialisations. Needs runs.smk (RUNS) and the traffic/eco stages included before this file.
 # run ids: <trip>-<normal|eco>-dp, <trip>-<normal|eco>-ecms, <mpc run id>-<fatrop|ipopt><warm|cold>
 
+from iptm.run.spec import SOLVERS, run_id, solver_tag
+
 OPT_TRIPS = wf.optimum_trips(CFG, RUNS, REP)   # every ego trip, or each bin's representative (sweep.optimum)
 GAP_RUN_IDS = [r.run_id for r in RUNS if (r.trip, r.drive) in set(OPT_TRIPS)]
-DP_RUN_IDS = [f"{t}-{d}-dp" for t, d in OPT_TRIPS]
-ECMS_RUN_IDS = [f"{t}-{d}-ecms" for t, d in OPT_TRIPS]
+DP_RUN_IDS = [run_id(t, d, "dp") for t, d in OPT_TRIPS]
+ECMS_RUN_IDS = [run_id(t, d, "ecms") for t, d in OPT_TRIPS]
 MPC_RUN_IDS = [r.run_id for r in RUNS if r.controller == "mpc"]
 # solver x initialisation; the config's own combination is the ordinary (untagged) run
-SPREAD_BASE = f"{CFG['mpc']['solver']}{'warm' if CFG['mpc']['warm_start'] else 'cold'}"
-SPREAD_VARIANTS = [f"{s}{i}" for s in ("fatrop", "ipopt") for i in ("warm", "cold") if f"{s}{i}" != SPREAD_BASE]
+SPREAD_BASE = solver_tag(CFG["mpc"]["solver"], CFG["mpc"]["warm_start"])
+SPREAD_VARIANTS = [t for t in (solver_tag(s, w) for s in sorted(SOLVERS) for w in (True, False)) if t != SPREAD_BASE]
 OPT_FIGS = [f"{RES}/figures/{n}.{ext}" for n in ("optimum_gap", "optimum_mpc_vs_dp") for ext in ("png", "pdf")]
 
 
@@ -27,7 +29,7 @@ rule optimum_run:
     wildcard_constraints:
         run_id=r"[A-Za-z0-9_.]+-(normal|eco)-(dp|ecms)",
     params:
-        cfg=lambda wc: wf.optimum_slices(wc, CFG),
+        cfg=lambda wc: wf.run_params(wc, CFG),
     log:
         f"{RES}/logs/runs/{{run_id}}.log",
     benchmark:
@@ -109,7 +111,7 @@ rule optimum_gap:
 rule spread_run:
     """One paper MPC case with another solver / initialisation (tag: fatrop|ipopt + warm|cold)."""
     input:
-        unpack(lambda wc: wf.run_inputs(wc, RES, RUN_CODE) | {"nlp": NLP_REPORT}),
+        unpack(lambda wc: wf.run_inputs(wc, RES, RUN_CODE, nlp=NLP_REPORT)),
     output:
         trajectory=f"{RES}/runs/{{run_id}}/trajectory.parquet",
         summary=f"{RES}/runs/{{run_id}}/summary.json",
@@ -118,7 +120,7 @@ rule spread_run:
     wildcard_constraints:
         run_id=r"[A-Za-z0-9_.]+-(normal|eco)-mpc-(exact|estimated)-hr\d+-(fatrop|ipopt)(warm|cold)",
     params:
-        cfg=lambda wc: wf.spread_slices(wc, CFG),
+        cfg=lambda wc: wf.run_params(wc, CFG),  # the solver and initialisation of the id's tag
     log:
         f"{RES}/logs/runs/{{run_id}}.log",
     benchmark:

@@ -1,7 +1,7 @@
 # Control runs (issue 5/6): one job per run of the sweep (conf/sweep/, cases from conf/case/).
 # run_id: <trip>-<normal|eco>-rule[-<tag>] or <trip>-<normal|eco>-mpc-<exact|estimated>-hr<H_r>[-<tag>];
 # trip bin<b> or bin<b>_q<pct> (several egos per bin), tag a condition of a conditions sweep.
-from iptm.pipeline.sweep import conditions_for
+from iptm.run.config import conditions_for
 
 RUNS = expand_runs(CFG)
 RUN_IDS = [r.run_id for r in RUNS]
@@ -39,7 +39,7 @@ rule run:
     """One closed-loop run of a controller on an ego trip."""
     input:
         # an MPC run also waits for the compiled NLPs (mpc_compile)
-        unpack(lambda wc: wf.run_inputs(wc, RES, RUN_CODE) | ({"nlp": NLP_REPORT} if "-mpc-" in wc.run_id else {})),
+        unpack(lambda wc: wf.run_inputs(wc, RES, RUN_CODE, nlp=NLP_REPORT)),
     output:
         trajectory=f"{RES}/runs/{{run_id}}/trajectory.parquet",
         summary=f"{RES}/runs/{{run_id}}/summary.json",
@@ -48,8 +48,8 @@ rule run:
     wildcard_constraints:
         run_id=r"bin\d+(_q[0-9.]+)?-(normal|eco)-(rule|mpc-(exact|estimated)-hr\d+)(-(warm|cold)_[mp][0-9.]+)?",
     params:
-        cfg=lambda wc: wf.run_slices(wc, CFG),  # an MPC run also depends on conf/mpc, a rule run not;
-        # the conditions are the conditions sweep's variant named by the run id's tag
+        cfg=lambda wc: wf.run_params(wc, CFG),  # iptm.run.config.run_config: an MPC run also depends on
+        # conf/mpc (H_r from the run id), a rule run not; the conditions are the variant of the id's tag
     log:
         f"{RES}/logs/runs/{{run_id}}.log",
     benchmark:

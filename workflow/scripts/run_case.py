@@ -1,7 +1,7 @@
 """Rule `run`: one closed-loop run (ego trip, drive, controller, preview, H_r) -> RES/runs/<run_id>/.
 
-The run id (wildcard) says what the run is (iptm.sim.run.parse_run_id); snakemake.params.cfg holds
-the config groups the run depends on; inputs: trip (+ forecast, plans when the run needs them).
+The run id (wildcard) says what the run is (iptm.run.spec.parse_run_id); snakemake.params.cfg is
+the run's config (iptm.run.config.run_config); inputs: trip (+ forecast, plans when the run needs them).
 """
 import sys
 from pathlib import Path
@@ -11,7 +11,8 @@ from _common import setup_logging  # noqa: E402
 
 from iptm.io import atomic_write_json, read_parquet  # noqa: E402
 from iptm.pipeline.provenance import provenance  # noqa: E402
-from iptm.sim.run import execute_run, parse_run_id  # noqa: E402
+from iptm.run.execute import execute_run  # noqa: E402
+from iptm.run.spec import parse_run_id  # noqa: E402
 
 log = setup_logging(snakemake)  # noqa: F821
 spec = parse_run_id(snakemake.wildcards.run_id)  # noqa: F821

@@ -64,11 +64,14 @@ def ego(traffic: Mapping, eco: Mapping, network_dir: Path | str, signals_json: P
 
 def _fuel(cfg: Mapping[str, Any], trip_label: str, drive: str, trace: pd.DataFrame) -> dict[str, float]:
     """Fuel of one trip with the rule-based baseline (Case I / II of the paper), raw and SOC-corrected."""
-    from iptm.sim.run import RunSpec, execute_run
+    from iptm.run.config import run_config
+    from iptm.run.execute import execute_run
+    from iptm.run.spec import RunSpec
 
     tr = pd.DataFrame({"t_s": trace["t_s"].to_numpy(float) - float(trace["t_s"].iloc[0]),
                        "pos_m": trace["pos_m"].to_numpy(float), "v_mps": trace["v_mps"].to_numpy(float)})
-    r = execute_run(RunSpec(trip=trip_label, drive=drive, controller="rule"), cfg, tr)  # type: ignore[arg-type]
+    spec = RunSpec(trip=trip_label, drive=drive, controller="rule")  # type: ignore[arg-type]
+    r = execute_run(spec, run_config(spec, cfg), tr)
     return {"fuel_g": float(r.summary["fuel_g"]), "fuel_corr_g": float(r.summary["fuel_corr_g"])}
 
 

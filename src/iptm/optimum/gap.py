@@ -9,7 +9,7 @@ from typing import Any, Iterable, Mapping
 import numpy as np
 import pandas as pd
 
-from iptm.sim.run import parse_run_id
+from iptm.run.spec import parse_run_id
 from iptm.vehicle import models as m
 from iptm.vehicle.params import VehicleParams
 

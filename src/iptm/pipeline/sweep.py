@@ -1,6 +1,6 @@
 """Expand a sweep (conf/sweep/) over the case catalogue (conf/case/) into runs.
 
-A run is :class:`iptm.sim.run.RunSpec` (trip, drive, controller, preview, H_r, tag); a sweep's trips
+A run is :class:`iptm.run.spec.RunSpec` (trip, drive, controller, preview, H_r, tag); a sweep's trips
 are the ego vehicles of its bins (``bin7``, or ``bin7_q30`` with several egos per bin,
 :func:`iptm.traffic.ego.ego_trips`), its tags the conditions of a conditions sweep (``warm_m20``,
 :class:`iptm.pipeline.config.ConditionVariant`; none for the conditions group itself). Its id is
@@ -14,11 +14,11 @@ from numbers import Integral
 from typing import Any, Mapping
 
 from iptm.config.schema import ConfigError, validate_group
-from iptm.sim.run import RunSpec, parse_run_id
+from iptm.run.config import conditions_for
+from iptm.run.spec import RunSpec
 from iptm.traffic.ego import EgoTrip, ego_label, ego_trips, label_bin
 
-__all__ = ["RunSpec", "parse_run_id", "trip_bin", "expand", "case_run", "sweep_trips",
-           "condition_tags", "conditions_for", "horizons"]
+__all__ = ["trip_bin", "expand", "case_run", "sweep_trips", "condition_tags", "horizons"]
 
 
 def trip_bin(spec: RunSpec) -> int | None:
@@ -43,35 +43,13 @@ def horizons(cfg: Mapping[str, Any]) -> list[int]:
     return validate_group("sweep", cfg["sweep"]).horizons
 
 
-def _base_conditions(cfg: Mapping[str, Any]) -> dict[str, Any]:
-    return validate_group("conditions", cfg["conditions"]).model_dump()
-
-
-def conditions_for(cfg: Mapping[str, Any], tag: str | None) -> dict[str, Any]:
-    """The conditions group of the runs tagged ``tag`` (None: the config's own conditions)."""
-    base = _base_conditions(cfg)
-    if tag is None:
-        return base
-    for v in validate_group("sweep", cfg["sweep"]).conditions:
-        if v.tag == tag:
-            out = dict(base, t_amb_c=v.t_amb_c)
-            if v.start == "cold":
-                out.update(t_cl0_c=v.t_amb_c, t_cat0_c=v.t_amb_c)
-            if v.heating is not None:
-                out["heating"] = v.heating
-            validate_group("conditions", out)
-            return out
-    raise ConfigError(f"run tag {tag!r} is not a condition of sweep {cfg['sweep']['name']!r}; allowed: "
-                      + ", ".join(v.tag for v in validate_group("sweep", cfg["sweep"]).conditions))
-
-
 def condition_tags(cfg: Mapping[str, Any]) -> list[str | None]:
     """The run tags of the sweep's conditions, in the sweep's order: None for the conditions group
     itself (no variants, or a variant equal to it: the paper runs are not run twice)."""
     variants = validate_group("sweep", cfg["sweep"]).conditions
     if not variants:
         return [None]
-    base = _base_conditions(cfg)
+    base = conditions_for(cfg, None)
     out: list[str | None] = []
     for v in variants:
         tag = None if conditions_for(cfg, v.tag) == base else v.tag

@@ -17,7 +17,8 @@ from typing import Any, Callable, Iterable, Mapping
 import numpy as np
 import pandas as pd
 
-from iptm.pipeline.sweep import case_run, horizons, parse_run_id, sweep_trips, trip_bin
+from iptm.pipeline.sweep import case_run, horizons, sweep_trips, trip_bin
+from iptm.run.spec import parse_run_id
 
 SUMMARY_COLUMNS = ["run_id", "bin", "drive", "controller", "preview", "h_r", "fuel_g", "fuel_corr_g",
                    "engine_on_ratio", "soc_init", "soc_end", "t_cl_min_c", "t_cl_max_c", "t_cat_min_c",

@@ -206,8 +206,10 @@ def catalyst_trip(wildcards, drives: Mapping[str, Any], res: str) -> dict[str, s
     return {"trip": f"{res}/{trip}"} if trip else {}
 
 
-def run_inputs(wildcards, res: str, code: list[str]) -> dict[str, Any]:
-    from iptm.pipeline.sweep import parse_run_id
+def run_inputs(wildcards, res: str, code: list[str], nlp: str | None = None) -> dict[str, Any]:
+    """The inputs of a run rule: the driven trip, the forecast of an estimated preview, the eco
+    plans of an eco MPC run, and (``nlp``) the compiled NLPs an MPC run waits for."""
+    from iptm.run.spec import parse_run_id
 
     spec = parse_run_id(wildcards.run_id)
     ego = f"{res}/ego/{spec.trip}"
@@ -216,21 +218,18 @@ def run_inputs(wildcards, res: str, code: list[str]) -> dict[str, Any]:
         inp["forecast"] = f"{ego}/forecast.parquet"
     if spec.drive == "eco" and spec.controller == "mpc":
         inp["plans"] = f"{ego}/eco_plans.parquet"
+    if nlp is not None and spec.controller == "mpc":
+        inp["nlp"] = nlp
     return inp
 
 
-def run_slices(wildcards, cfg: Mapping[str, Any]) -> dict[str, Any]:
-    """The config a run depends on: an MPC run also depends on conf/mpc (its H_r from the run id),
-    a rule-based run does not (so changing conf/mpc/ leaves the baselines alone)."""
-    from iptm.pipeline.sweep import conditions_for, parse_run_id
+def run_params(wildcards, cfg: Mapping[str, Any]) -> dict[str, Any]:
+    """``params.cfg`` of a run rule: the config of the run the wildcard names
+    (:func:`iptm.run.config.run_config`), so a change elsewhere does not rerun it."""
+    from iptm.run.config import run_config
+    from iptm.run.spec import parse_run_id
 
-    spec = parse_run_id(wildcards.run_id)
-    out = slices(cfg, "vehicle", "constraints", "plant", "baseline")
-    out["conditions"] = conditions_for(cfg, spec.tag)  # a conditions sweep's variant, by tag
-    if spec.controller == "mpc":
-        out["mpc"] = {**cfg["mpc"], "h_r": spec.h_r}
-    return out
-
+    return run_config(parse_run_id(wildcards.run_id), cfg)
 
 
 def optimum_trips(cfg: Mapping[str, Any], runs: Iterable[Any], rep: Mapping[int, str]) -> list[tuple[str, str]]:
@@ -244,26 +243,6 @@ def optimum_trips(cfg: Mapping[str, Any], runs: Iterable[Any], rep: Mapping[int,
         pairs = {(t, d) for t, d in pairs if rep.get(label_bin(t) or 0) == t}
     return sorted(pairs)
 
-
-def optimum_slices(wildcards, cfg: Mapping[str, Any]) -> dict[str, Any]:
-    """The config of a DP or ECMS run (optimum.smk): the plant's groups and the controller's own."""
-    from iptm.pipeline.sweep import parse_run_id
-
-    spec = parse_run_id(wildcards.run_id)
-    return slices(cfg, "vehicle", "conditions", "constraints", "plant", "baseline", spec.controller)
-
-
-def spread_slices(wildcards, cfg: Mapping[str, Any]) -> dict[str, Any]:
-    """The config of a spread run (optimum.smk): the MPC's with the solver and initialisation of
-    the run id's tag (``fatrop|ipopt`` + ``warm|cold``)."""
-    from iptm.pipeline.sweep import parse_run_id
-
-    spec = parse_run_id(wildcards.run_id)
-    out = slices(cfg, "vehicle", "conditions", "constraints", "plant", "baseline")
-    tag = spec.tag or ""   # the spread_run rule's wildcard constraint guarantees a tag
-    solver, init = tag[:-4], tag[-4:]
-    out["mpc"] = {**cfg["mpc"], "h_r": spec.h_r, "solver": solver, "warm_start": init == "warm"}
-    return out
 
 # -- Snakemake's own config ------------------------------------------------------------------
 SNAKEMAKE_KEYS = ("results_dir", "overrides", "seed")

@@ -3,17 +3,16 @@ initial state) -> ``RES/runs/<run_id>/{trajectory.parquet, summary.json, config.
 
 Inputs are plain DataFrames so that any trace can be run: an ego trip (``trip_normal.parquet`` or
 ``trip_eco.parquet``: ``t_s, pos_m, v_mps``), the bin forecast (``forecast.parquet``) for the
-estimated preview, and the eco plans (``eco_plans.parquet``) for the eco short range. The initial
-state and ambient come from the ``conditions`` group.
+estimated preview, and the eco plans (``eco_plans.parquet``) for the eco short range. The config is
+the run's own, :func:`iptm.run.config.run_config` (the initial state and ambient are its conditions).
 """
 from __future__ import annotations
 
 import logging
-import re
 import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
-from typing import Any, Literal, Mapping
+from typing import Any, Mapping
 
 import numpy as np
 import pandas as pd
@@ -21,78 +20,12 @@ import yaml
 
 from iptm.config import validate_group
 from iptm.io import atomic_write_json, atomic_write_parquet, atomic_write_text
+from iptm.run.config import GROUPS
+from iptm.run.spec import RunSpec
 from iptm.sim.plant import SimResult, simulate
 from iptm.vehicle import models as m
 
 log = logging.getLogger(__name__)
-
-_LABEL = re.compile(r"^[A-Za-z0-9_.]+$")
-GROUPS = ("vehicle", "conditions", "constraints", "plant", "baseline", "mpc")
-CONTROLLERS = ("rule", "mpc", "dp", "ecms")
-# controllers without preview or horizon: <trip>-<drive>-<controller>[-tag]; the config group
-# each one needs beyond the plant's (dp: the grid; ecms: its gains)
-NO_PREVIEW = {"rule": None, "dp": "dp", "ecms": "ecms"}
-
-
-@dataclass(frozen=True)
-class RunSpec:
-    """What a run is. ``trip`` labels the ego trip (``bin7``, ``udds``); ``tag`` an optional
-    variant (e.g. the conditions name of a cold-start run)."""
-    trip: str
-    drive: Literal["normal", "eco"]
-    controller: Literal["rule", "mpc", "dp", "ecms"]
-    preview: Literal["exact", "estimated"] | None = None
-    h_r: int | None = None
-    tag: str | None = None
-
-    def __post_init__(self):
-        if not _LABEL.match(self.trip):
-            raise ValueError(f"trip label {self.trip!r}: use letters, digits, '_' or '.'")
-        if self.drive not in ("normal", "eco"):
-            raise ValueError(f"drive={self.drive!r}; allowed: normal, eco")
-        if self.controller not in CONTROLLERS:
-            raise ValueError(f"controller={self.controller!r}; allowed: {', '.join(CONTROLLERS)}")
-        if self.controller == "mpc":
-            if self.preview not in ("exact", "estimated"):
-                raise ValueError(f"preview={self.preview!r} for an MPC run; allowed: exact, estimated")
-            if self.h_r is None or int(self.h_r) < 1:
-                raise ValueError(f"h_r={self.h_r} for an MPC run; must be an integer >= 1")
-        elif self.preview is not None or self.h_r is not None:
-            raise ValueError(f"a {self.controller} run takes no preview/h_r (got preview={self.preview!r}, "
-                             f"h_r={self.h_r})")
-        if self.tag is not None and not _LABEL.match(self.tag):
-            raise ValueError(f"tag {self.tag!r}: use letters, digits, '_' or '.'")
-
-    @property
-    def run_id(self) -> str:
-        return run_id(self.trip, self.drive, self.controller, self.preview, self.h_r, self.tag)
-
-
-def run_id(trip: str, drive: str, controller: str, preview: str | None = None,
-           h_r: int | None = None, tag: str | None = None) -> str:
-    """Readable run id: ``bin7-eco-mpc-estimated-hr5``, ``bin7-normal-rule`` (also ``-dp``,
-    ``-ecms``), optional ``-<tag>``."""
-    parts = [trip, drive, controller]
-    if controller == "mpc":
-        parts += [str(preview), f"hr{int(h_r)}"]
-    if tag:
-        parts.append(tag)
-    return "-".join(parts)
-
-
-def parse_run_id(rid: str) -> RunSpec:
-    """Inverse of :func:`run_id` (for Snakemake wildcards)."""
-    parts = rid.split("-")
-    try:
-        if len(parts) >= 3 and parts[2] in NO_PREVIEW:
-            return RunSpec(parts[0], parts[1], parts[2], tag=parts[3] if len(parts) > 3 else None)  # type: ignore[arg-type]
-        if len(parts) >= 5 and parts[2] == "mpc" and parts[4].startswith("hr"):
-            return RunSpec(parts[0], parts[1], "mpc", parts[3], int(parts[4][2:]),  # type: ignore[arg-type]
-                           parts[5] if len(parts) > 5 else None)
-    except ValueError as err:
-        raise ValueError(f"run id {rid!r}: {err}") from None
-    raise ValueError(f"run id {rid!r} is not <trip>-<normal|eco>-<rule|dp|ecms>[-tag] or "
-                     f"<trip>-<normal|eco>-mpc-<exact|estimated>-hr<N>[-tag]")
 
 
 @dataclass
@@ -116,15 +49,14 @@ def execute_run(spec: RunSpec, cfg: Mapping[str, Any], trace: pd.DataFrame,
                 out_dir: str | Path | None = None) -> RunResult:
     """Simulate one run on the plant and (if ``out_dir``) write its three files there.
 
-    ``cfg`` holds at least the groups vehicle, conditions, constraints, plant, baseline (and mpc
-    for an MPC run) as plain dicts. ``trace`` is the driven 1 Hz trace (``t_s, pos_m, v_mps``)."""
+    ``cfg`` is the run's config, ``run_config(spec, composed_config)``: exactly the groups its
+    controller reads, as plain dicts. ``trace`` is the driven 1 Hz trace (``t_s, pos_m, v_mps``)."""
     from iptm.control.rule_based import RuleBasedController
 
-    extra = NO_PREVIEW.get(spec.controller)
-    need = [g for g in GROUPS if g != "mpc" or spec.controller == "mpc"] + ([extra] if extra else [])
-    missing = [g for g in need if g not in cfg]
-    if missing:
-        raise ValueError(f"run {spec.run_id}: config lacks groups {missing}")
+    groups = GROUPS[spec.controller]
+    if sorted(cfg) != sorted(groups):
+        raise ValueError(f"run {spec.run_id}: config has groups {sorted(cfg)}; a {spec.controller} run "
+                         f"takes exactly {list(groups)}: pass iptm.run.config.run_config(spec, cfg)")
     vp = validate_group("vehicle", cfg["vehicle"])
     cond = validate_group("conditions", cfg["conditions"])
     cons = validate_group("constraints", cfg["constraints"])
@@ -136,8 +68,7 @@ def execute_run(spec: RunSpec, cfg: Mapping[str, Any], trace: pd.DataFrame,
     if spec.drive == "eco" and spec.controller == "mpc" and eco_plans is None:
         log.warning("run %s: eco drive without eco plans: the short range is the driven eco trace", spec.run_id)
     resolved: dict[str, Any] = {"run": {**asdict(spec), "run_id": spec.run_id}}
-    for g in GROUPS[:-1] + ((extra,) if extra else ()):
-        resolved[g] = dict(cfg[g])
+    resolved.update({g: dict(cfg[g]) for g in groups})
     t0, c0 = time.perf_counter(), time.process_time()
     mpc_stats = None
     extra_stats: dict[str, Any] = {}
@@ -156,7 +87,10 @@ def execute_run(spec: RunSpec, cfg: Mapping[str, Any], trace: pd.DataFrame,
     else:
         from iptm.control.mpc import MPCController
         from iptm.forecast.preview import PreviewBuilder
-        mcfg = validate_group("mpc", {**dict(cfg["mpc"]), "h_r": int(spec.h_r)})
+        mcfg = validate_group("mpc", cfg["mpc"])
+        if mcfg.h_r != spec.h_r:
+            raise ValueError(f"run {spec.run_id}: mpc.h_r = {mcfg.h_r} differs from the run's H_r = {spec.h_r} "
+                             "(run_config writes it): pass iptm.run.config.run_config(spec, cfg)")
         resolved["mpc"] = mcfg.model_dump()
         p_aux = float(m.aux_power_w(vp, cond.heating))
         pb = PreviewBuilder(vp, trace, mcfg.h_r, mcfg.preview_dt2_s, p_aux, spec.preview,  # type: ignore[arg-type]
