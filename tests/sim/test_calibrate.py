@@ -44,7 +44,7 @@ def test_fit_finds_the_closed_form_optimum_of_a_linear_gaussian_problem(cfg, mon
     assert np.all(z_star > lo)
     pub = public_targets(cal.public)
 
-    def fake_runs(vp, base, cons, plant, c, which=None, reference=True):
+    def fake_runs(vp, driver, cons, plant, c, which=None, reference=True):
         z = np.array([(float(cb.get_path(vp.model_dump(), k)) - p.prior) / p.sigma for k, p in prm.items()])
         r = a @ z + b
         val = {}

@@ -1,6 +1,7 @@
 """Plant calibration: EPA arithmetic and the data set's targets by hand, the soak against closed
 forms, the procedures, and the documented figures against a fresh run of the calibration."""
 import math
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -9,6 +10,7 @@ import pytest
 import yaml
 
 from iptm.config import validate_group
+from iptm.control.rule_based import RuleBasedController
 from iptm.sim import calibration as cal
 
 REPO = Path(__file__).resolve().parents[2]
@@ -23,7 +25,8 @@ def ccfg(cfg):
 
 @pytest.fixture(scope="module")
 def calibrated(setup, baseline_params, ccfg):
-    return cal.calibrate(setup.vehicle, baseline_params, setup.constraints, setup.plant, ccfg)
+    return cal.calibrate(setup.vehicle, partial(RuleBasedController, baseline_params), setup.constraints,
+                         setup.plant, ccfg)
 
 
 def test_ftp_weighting_by_hand():

@@ -5,7 +5,10 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).parent))
 from _common import setup_logging  # noqa: E402
 
+from functools import partial  # noqa: E402
+
 from iptm.config import validate_group  # noqa: E402
+from iptm.control.rule_based import RuleBasedController  # noqa: E402
 from iptm.io import atomic_write_text  # noqa: E402
 from iptm.report.calibration_figure import plot_calibration  # noqa: E402
 from iptm.report.style import save  # noqa: E402
@@ -18,7 +21,7 @@ cons = validate_group("constraints", cfg["constraints"])
 plant = validate_group("plant", cfg["plant"])
 base = validate_group("baseline", cfg["baseline"])
 cal = validate_group("calibration", cfg["calibration"])
-table, runs = calibrate(vp, base, cons, plant, cal)
+table, runs = calibrate(vp, partial(RuleBasedController, base), cons, plant, cal)  # the baseline drives
 for r in table.itertuples():
     log.info("%s: ours %s, public %s, residual %s (%s)", r.quantity, r.ours, r.public, r.residual, r.source)
 out = snakemake.output  # noqa: F821

@@ -50,7 +50,7 @@ from iptm.control.rule_based import RuleBasedController, RuleBasedParams
 from iptm.io import atomic_write_text
 from iptm.sim import PlantSetup
 from iptm.sim.cycles import CYCLES, load_cycle
-from iptm.sim.metrics import battery_chemical_energy_j
+from iptm.sim.metrics import nec_fuel_energy_rel
 from iptm.sim.plant import simulate
 
 CONF = Path(__file__).resolve().parents[3] / "conf"
@@ -218,14 +218,6 @@ class Tuner:
                 tot += wc * val
             per_amb.append(tot / sum(w.values()))
         return float(sum(per_amb) / len(per_amb))
-
-
-def nec_fuel_energy_rel(vehicle, soc_init: float, soc_end: float, fuel_g: float) -> float:
-    """SAE J1711 charge balance: net battery energy change (C_bat x integral of U_oc dSOC, + when the
-    pack gained) over the fuel energy of the run."""
-    e_fuel = fuel_g * 1e-3 * vehicle.engine.lhv_j_per_kg
-    gained = -battery_chemical_energy_j(vehicle, soc_init, soc_end)
-    return gained / e_fuel if e_fuel > 0 else math.inf
 
 
 def final_deceleration_start(v_mps) -> int:

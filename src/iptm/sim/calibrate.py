@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import argparse
 import datetime as dt
+import functools
 import math
 import os
 import sys
@@ -44,6 +45,7 @@ import yaml
 from scipy.optimize import least_squares
 
 from iptm.config import load_config, validate_group
+from iptm.control.rule_based import RuleBasedController
 from iptm.control.tune_baseline import write_values
 from iptm.io import atomic_write_text
 from iptm.sim.calibration import (TARGETS, CalibrationConfig, calibration_table, procedures_for,
@@ -107,7 +109,8 @@ class Fitter:
         self.cfg = cfg
         self.cal: CalibrationConfig = validate_group("calibration", cfg["calibration"])
         self.fit = self.cal.fit
-        self.base = validate_group("baseline", cfg["baseline"])
+        # the plant is fitted as the pipeline runs it: driven by the rule-based baseline
+        self.driver = functools.partial(RuleBasedController, validate_group("baseline", cfg["baseline"]))
         self.cons = validate_group("constraints", cfg["constraints"])
         self.plant = validate_group("plant", cfg["plant"])
         self.keys = list(self.fit.parameters)
@@ -126,7 +129,7 @@ class Fitter:
         return float(sum(((values[k] - p.prior) / p.sigma) ** 2 for k, p in self.fit.parameters.items()))
 
     def evaluate(self, values: Mapping[str, float]) -> FitEvaluation:
-        runs = run_procedures(self.vehicle(values), self.base, self.cons, self.plant, self.cal, self.which,
+        runs = run_procedures(self.vehicle(values), self.driver, self.cons, self.plant, self.cal, self.which,
                               reference=False)
         ours = target_values(runs, self.cal)
         res = {k: residual(self.cal.targets[k], ours[k], self.public[k][0]) for k in self.fitted}
@@ -242,7 +245,7 @@ def main(argv: list[str] | None = None) -> int:
     fitter = Fitter(cfg)
     values = run_fit(fitter)
     vp = fitter.vehicle(values)
-    runs = run_procedures(vp, fitter.base, fitter.cons, fitter.plant, fitter.cal)
+    runs = run_procedures(vp, fitter.driver, fitter.cons, fitter.plant, fitter.cal)
     table = calibration_table(vp, runs, fitter.cal)
     ft = fit_table(fitter, values, table)
     obj = objective_of_table(fitter, values, table)

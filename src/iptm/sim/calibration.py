@@ -1,5 +1,7 @@
-"""Plant calibration against public test data: the plant and the rule-based baseline run the EPA
-procedures of the chosen vehicle's data set (``conf/calibration``), and every target is tabulated
+"""Plant calibration against public test data: the plant, driven by a given controller (the
+pipeline's and the fit's: the rule-based baseline, ``functools.partial(RuleBasedController,
+baseline)``), runs the EPA procedures of the chosen vehicle's data set (``conf/calibration``), and
+every target is tabulated
 ours vs public with its residual. The parameters are fitted to these targets by
 :mod:`iptm.sim.calibrate`; this module only runs the procedures and scores them.
 
@@ -19,7 +21,7 @@ from __future__ import annotations
 
 import logging
 from dataclasses import dataclass
-from typing import Any, Literal
+from typing import Any, Callable, Literal
 
 import numpy as np
 import pandas as pd
@@ -27,15 +29,17 @@ from pydantic import Field, model_validator
 from scipy.integrate import solve_ivp
 
 from iptm.config.schema import Strict
-from iptm.control.rule_based import RuleBasedController, RuleBasedParams
-from iptm.control.tune_baseline import nec_fuel_energy_rel
 from iptm.sim.cycles import load_cycle
+from iptm.sim.metrics import nec_fuel_energy_rel
 from iptm.sim.params import Conditions, Constraints, PlantSettings
-from iptm.sim.plant import Command, simulate
+from iptm.sim.plant import Command, Controller, simulate
 from iptm.vehicle import models as m
 from iptm.vehicle.params import RoadLoad, VehicleParams
 
 log = logging.getLogger(__name__)
+
+# what drives the plant through a procedure: (vehicle, target SOC) -> a controller, built per drive
+Driver = Callable[[VehicleParams, float], Controller]
 
 M_PER_MILE = 1609.344
 L_PER_GAL = 3.785411784
@@ -279,18 +283,18 @@ def _conditions(t_amb: float, soc0: float, t_cl0: float, t_cat0: float, heating:
     return Conditions(t_amb_c=t_amb, soc0=soc0, t_cl0_c=t_cl0, t_cat0_c=t_cat0, heating=heating)
 
 
-def run_ftp75(p: VehicleParams, base: RuleBasedParams, cons: Constraints, plant: PlantSettings,
+def run_ftp75(p: VehicleParams, driver: Driver, cons: Constraints, plant: PlantSettings,
               c: CalibrationConfig, t_amb_c: float, heating: bool) -> dict[str, Any]:
     """Four-bag FTP-75 from a cold soak at t_amb_c. Returns bags, soak curve, composite and traces."""
     f = c.ftp
     udds = load_cycle("udds").v_mps.to_numpy(float)
     cond = _conditions(t_amb_c, f.soc0, t_amb_c, t_amb_c, heating)
-    r12 = simulate(p, udds, cond, cons, RuleBasedController(base, p, f.soc0), plant).trajectory
+    r12 = simulate(p, udds, cond, cons, driver(p, f.soc0), plant).trajectory
     end = r12.iloc[-1]
     sk = soak(p, float(end.t_cl_c), float(end.t_cat_c), t_amb_c, f.soak_s)
     cond3 = _conditions(t_amb_c, float(end.soc), float(sk.t_cl_c.iloc[-1]), float(sk.t_cat_c.iloc[-1]), heating)
     # the hot start keeps the target SOC of the test's start
-    r34 = simulate(p, udds, cond3, cons, RuleBasedController(base, p, f.soc0), plant).trajectory
+    r34 = simulate(p, udds, cond3, cons, driver(p, f.soc0), plant).trajectory
     r34 = r34.assign(t_s=r34.t_s + r12.t_s.iloc[-1] + f.soak_s)
     b = f.bag1_s
     bags = [_segment("bag1", r12.iloc[: b + 1], plant.dt_s), _segment("bag2", r12.iloc[b:], plant.dt_s),
@@ -316,7 +320,7 @@ def with_road_load(p: VehicleParams, rl: RoadLoad) -> VehicleParams:
     return p.model_copy(update={"road_load": rl})
 
 
-def run_cycle_test(p: VehicleParams, base: RuleBasedParams, cons: Constraints, plant: PlantSettings,
+def run_cycle_test(p: VehicleParams, driver: Driver, cons: Constraints, plant: PlantSettings,
                    c: CalibrationConfig, cycle: str, test: CycleTest) -> dict[str, Any]:
     """A hot test (HWFET, US06): from a soak at the test temperature, a prep run of the same cycle
     if ``test.prep``, then the test from the prep's end state."""
@@ -324,10 +328,10 @@ def run_cycle_test(p: VehicleParams, base: RuleBasedParams, cons: Constraints, p
     soc0 = c.ftp.soc0
     cond = _conditions(test.t_c, soc0, test.t_c, test.t_c, False)
     if test.prep:
-        prep = simulate(p, v, cond, cons, RuleBasedController(base, p, soc0), plant).trajectory
+        prep = simulate(p, v, cond, cons, driver(p, soc0), plant).trajectory
         e = prep.iloc[-1]
         cond = _conditions(test.t_c, float(e.soc), float(e.t_cl_c), float(e.t_cat_c), False)
-    res = simulate(p, v, cond, cons, RuleBasedController(base, p, soc0), plant)
+    res = simulate(p, v, cond, cons, driver(p, soc0), plant)
     seg = _segment(cycle, res.trajectory, plant.dt_s)
     return {"segment": seg, "trace": res.trajectory, "mpg": mpg(seg.fuel_g, seg.dist_m, c.fuel_density_kg_per_l),
             "soc_start": float(cond.soc0), "soc_end": float(res.trajectory.soc.iloc[-1]),
@@ -397,20 +401,20 @@ def procedures_for(c: CalibrationConfig, roles: set[str]) -> set[str]:
     return {need[k] for k, t in c.targets.items() if t.role in roles}
 
 
-def run_procedures(p: VehicleParams, base: RuleBasedParams, cons: Constraints, plant: PlantSettings,
+def run_procedures(p: VehicleParams, driver: Driver, cons: Constraints, plant: PlantSettings,
                    c: CalibrationConfig, which: set[str] | None = None, reference: bool = True) -> dict[str, Any]:
     """Run the named procedures (all by default); the warm-up comes with the 20 F FTP."""
     which = {"ftp75", "ftp20", "hwfet", "us06"} if which is None else which
     runs: dict[str, Any] = {}
     if "ftp75" in which:
-        runs["ftp75"] = run_ftp75(p, base, cons, plant, c, c.ftp.t_warm_c, heating=False)
+        runs["ftp75"] = run_ftp75(p, driver, cons, plant, c, c.ftp.t_warm_c, heating=False)
     if "ftp20" in which:
-        runs["ftp20"] = run_ftp75(with_road_load(p, c.ftp.cold_road_load), base, cons, plant, c,
+        runs["ftp20"] = run_ftp75(with_road_load(p, c.ftp.cold_road_load), driver, cons, plant, c,
                                   c.ftp.t_cold_c, heating=True)
     if "hwfet" in which:
-        runs["hwfet"] = run_cycle_test(p, base, cons, plant, c, "hwfet", c.hwfet)
+        runs["hwfet"] = run_cycle_test(p, driver, cons, plant, c, "hwfet", c.hwfet)
     if "us06" in which:
-        runs["us06"] = run_cycle_test(p, base, cons, plant, c, "us06", c.us06)
+        runs["us06"] = run_cycle_test(p, driver, cons, plant, c, "us06", c.us06)
     if "ftp20" in runs:
         runs["warmup"] = warmup_of(p, cons, plant, c, runs["ftp20"], reference)
     return runs
@@ -514,10 +518,10 @@ def calibration_table(p: VehicleParams, runs: dict[str, Any], c: CalibrationConf
     return pd.DataFrame(rows, columns=TABLE_COLUMNS)
 
 
-def calibrate(p: VehicleParams, base: RuleBasedParams, cons: Constraints, plant: PlantSettings,
+def calibrate(p: VehicleParams, driver: Driver, cons: Constraints, plant: PlantSettings,
               c: CalibrationConfig) -> tuple[pd.DataFrame, dict[str, Any]]:
     """Run every procedure and return (table, runs), the table as in TABLE_COLUMNS."""
-    runs = run_procedures(p, base, cons, plant, c)
+    runs = run_procedures(p, driver, cons, plant, c)
     return calibration_table(p, runs, c), runs
 
 

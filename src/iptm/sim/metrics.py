@@ -1,6 +1,7 @@
 """Run summary: fuel, SOC-corrected fuel, engine use, state extremes and constraint violations."""
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
@@ -16,6 +17,14 @@ def battery_chemical_energy_j(p: VehicleParams, soc_from: float, soc_to: float) 
     s = np.linspace(soc_to, soc_from, 201)
     u = np.asarray(m.open_circuit_voltage_v(p, s), float)
     return float(p.battery.capacity_c * np.sum(0.5 * (u[1:] + u[:-1]) * np.diff(s)))
+
+
+def nec_fuel_energy_rel(vehicle, soc_init: float, soc_end: float, fuel_g: float) -> float:
+    """SAE J1711 charge balance: net battery energy change (C_bat x integral of U_oc dSOC, + when the
+    pack gained) over the fuel energy of the run."""
+    e_fuel = fuel_g * 1e-3 * vehicle.engine.lhv_j_per_kg
+    gained = -battery_chemical_energy_j(vehicle, soc_init, soc_end)
+    return gained / e_fuel if e_fuel > 0 else math.inf
 
 
 def soc_corrected_fuel_g(p: VehicleParams, traj: pd.DataFrame, dt_s: float) -> tuple[float, float]:
