@@ -1,5 +1,8 @@
 """Rule plant_calibration: ours vs public data (table + figure)."""
+from functools import partial
+
 from iptm.config import validate_group
+from iptm.control.rule_based import RuleBasedController
 from iptm.io import atomic_write_text
 from iptm.pipeline.script import mock_snakemake, setup_logging
 from iptm.report.calibration_figure import plot_calibration
@@ -16,7 +19,7 @@ cons = validate_group("constraints", cfg["constraints"])
 plant = validate_group("plant", cfg["plant"])
 base = validate_group("baseline", cfg["baseline"])
 cal = validate_group("calibration", cfg["calibration"])
-table, runs = calibrate(vp, base, cons, plant, cal)
+table, runs = calibrate(vp, partial(RuleBasedController, base), cons, plant, cal)  # the baseline drives
 for r in table.itertuples():
     log.info("%s: ours %s, public %s, residual %s (%s)", r.quantity, r.ours, r.public, r.residual, r.source)
 out = snakemake.output

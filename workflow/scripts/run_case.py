@@ -1,14 +1,15 @@
 """Rule `run`: one closed-loop run (ego trip, drive, controller, preview, H_r) -> RES/runs/<run_id>/.
 
-The run id (wildcard) says what the run is (iptm.sim.run.parse_run_id); snakemake.params.cfg holds
-the config groups the run depends on; inputs: trip (+ forecast, plans when the run needs them).
+The run id (wildcard) says what the run is (iptm.run.spec.parse_run_id); snakemake.params.cfg is
+the run's config (iptm.run.config.run_config); inputs: trip (+ forecast, plans when the run needs them).
 """
 from pathlib import Path
 
 from iptm.io import atomic_write_json, read_parquet
 from iptm.pipeline.provenance import provenance
 from iptm.pipeline.script import mock_snakemake, setup_logging
-from iptm.sim.run import execute_run, parse_run_id
+from iptm.run.execute import execute_run
+from iptm.run.spec import parse_run_id
 
 if "snakemake" not in globals():  # run on its own: python workflow/scripts/run_case.py [--help]
     snakemake = mock_snakemake("run", run_id="bin7-normal-rule")
