@@ -20,6 +20,7 @@ FLOORS: list[tuple[str, ...]] = [
     ("vehicle",),                      # vehicle parameters and models
     ("sim", "forecast"),               # the plant, the preview and the traffic forecast
     ("traffic", "control", "optimum"),  # SUMO corridor; the controllers; the DP and whole-trip NLP
+    ("run",),                          # a run: its identity, its config, the closed loop it drives
     ("eco",),                          # eco-driving on the traffic simulation
     ("report", "catalyst_id"),         # figures and pages; the catalyst-model identification
     ("pipeline",),                     # sweep, tables, checks, the workflow's helpers
