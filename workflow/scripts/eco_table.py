@@ -4,7 +4,7 @@ SUMO's --queue-output."""
 import json
 from pathlib import Path
 
-from iptm.eco.stage import comparison_tables
+from iptm.eco.comparison import comparison_tables
 from iptm.pipeline.script import mock_snakemake, setup_logging
 from iptm.report.eco_figures import write_comparison
 
