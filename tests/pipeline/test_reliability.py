@@ -16,7 +16,7 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
-from pipeline_helpers import OVERRIDES, REFERENCE, RESULTS, RUN, SNAKEMAKE, planned_jobs, smk
+from pipeline_helpers import OVERRIDES, REFERENCE, RESULTS, SNAKEMAKE, planned_jobs, smk
 
 from iptm.pipeline.tables import TIMING_COLUMNS
 
@@ -210,11 +210,12 @@ def test_each_run_records_package_versions_and_git_commit(res):
     assert prov["packages"]["casadi"] == metadata.version("casadi")
     assert prov["packages"]["eclipse-sumo"] == metadata.version("eclipse-sumo")
     assert prov["python"].count(".") == 2
-    if RUN == "paper":   # the run was made in the clone itself: a commit of its history
+    kept = os.environ.get("IPTM_TEST_CHECKOUT")
+    if kept and (Path(kept) / ".git").exists():   # the run was made in that clone: a commit of its history
         commit = prov["git"]["commit"]
         assert len(commit) == 40 and subprocess.run(
-            ["git", "merge-base", "--is-ancestor", commit, "HEAD"], cwd=os.environ["IPTM_TEST_CHECKOUT"]).returncode == 0
-    else:   # the fixture's run is in a copy without .git: the commit is unknown, with the reason
+            ["git", "merge-base", "--is-ancestor", commit, "HEAD"], cwd=kept).returncode == 0
+    else:   # the fixture's own run, in a copy without .git: the commit is unknown, with the reason
         assert prov["git"]["commit"] is None and "git" in prov["git"]["reason"]
 
 
