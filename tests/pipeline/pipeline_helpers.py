@@ -14,6 +14,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+from iptm.config import load_config
+
 REPO = Path(__file__).resolve().parents[2]
 SNAKEMAKE = Path(sys.executable).parent / "snakemake"
 # The run these tests work on (IPTM_TEST_RUN):
@@ -25,13 +27,14 @@ SNAKEMAKE = Path(sys.executable).parent / "snakemake"
 #   paper: the paper config's own run in results/ of the checkout IPTM_TEST_CHECKOUT, copied. The
 #     test command (tools/test.sh) has just made it with `snakemake all check`; running the small
 #     config as well would add its 8 minutes for the same rules and code paths.
-RUNS = {"small": ("results_small", ("traffic=small", "dp.refine=0.5"), "small"),
-        "paper": ("results", (), "plymouth")}
+RUNS = {"small": ("results_small", ("traffic=small", "dp.refine=0.5")),
+        "paper": ("results", ())}
 RUN = os.environ.get("IPTM_TEST_RUN", "small")
 if RUN not in RUNS:
     raise ValueError(f"IPTM_TEST_RUN={RUN!r}: allowed are {sorted(RUNS)}")
-RESULTS, OVERRIDES, _TRAFFIC = RUNS[RUN]   # results folder (relative to the checkout), Hydra overrides
-REFERENCE = f"tests/reference/summary_{_TRAFFIC}_paper.csv"   # the run's regression reference
+RESULTS, OVERRIDES = RUNS[RUN]   # results folder (relative to the checkout), Hydra overrides
+_cfg = load_config(list(OVERRIDES))   # the run's regression reference, named as report.smk names it
+REFERENCE = f"tests/reference/summary_{_cfg['traffic']['name']}_{_cfg['sweep']['name']}.csv"
 # what a checkout holds that the workflow reads (README.md: the paper config checks its generated blocks)
 CHECKOUT_PARTS = ("Snakefile", "conf", "workflow", "src", "tests/reference", "profiles", "README.md")
 
