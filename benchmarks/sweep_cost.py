@@ -26,13 +26,13 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import re
 from pathlib import Path
 
 import pandas as pd
 
 from iptm.config import load_config
 from iptm.pipeline.sweep import expand
+from iptm.run.spec import parse_run_id
 
 SERIAL = ("traffic_network", "traffic_simulate", "traffic_bins", "traffic_egos")
 
@@ -49,10 +49,10 @@ def _last_sample_s(wall: float) -> float:
 
 
 def _run_class(rid: str) -> str:
-    m = re.search(r"-(rule|mpc-(?:exact|estimated)-hr(\d+))", rid)
-    if m is None:
-        raise ValueError(f"not a run id: {rid}")
-    return "run rule" if m.group(1) == "rule" else f"run mpc H_r={m.group(2)}"
+    """A run's cost class: its controller, and an MPC run's H_r (the run floor's parser reads the
+    id; a tag does not change the class)."""
+    spec = parse_run_id(rid)
+    return f"run mpc H_r={spec.h_r}" if spec.h_r is not None else f"run {spec.controller}"
 
 
 def _summary(p: Path) -> dict:

@@ -316,7 +316,10 @@ class DPProblem:
         v2 = [np.ascontiguousarray(np.moveaxis(augmented(v, self.grids, self.kinds), 0, 1).reshape(ns, -1), dtype=dt)
               for v in v_next]
         n_col = v2[0].shape[1]
-        out = np.full((n_layers, ns, nct), np.inf, dt)
+        # the minimum over controls, held temperature-major (layers, Nct, Ns): the temperature
+        # operator's products come out in that layout, so every elementwise step reads memory
+        # in order; transposed once at the end
+        out = np.full((n_layers, nct, ns), np.inf, dt)
         ptr_s = np.arange(0, m_s * ns + 1, m_s)
         rows_all = np.arange(ns)
         # one CSR object per operator shape, its data and column indices swapped per control and
@@ -328,6 +331,7 @@ class DPProblem:
         ind32 = ind.astype(np.int32)
         s_op = sp.csr_matrix((w_u[0], i_u[0], ptr_s), shape=(ns, ns))
         m_t = sp.csr_matrix((dat[0], ind32[0], ptr_t), shape=(nct, n_col))
+        stage_t, pen_cat_t, lit_t = stage[..., None], pen_cat[..., None], lit[..., None]   # (Nq, Nct, 1)
         for u in range(nu):
             # SOC first: the rows of V at every state's next SOC (its stencil's nodes)
             s_op.data, s_op.indices = w_u[u], i_u[u]
@@ -336,16 +340,28 @@ class DPProblem:
             groups = [(int(qs[0]), rows_all)] if np.all(qs == qs[0]) else \
                 [(int(q), np.flatnonzero(qs == q)) for q in np.unique(qs)]
             for q, rows in groups:
+                # every row one input (the usual case): views and in-place minima instead of
+                # fancy-indexed copies (the same operations on the same numbers: bitwise equal)
+                sel = slice(None) if rows is rows_all else rows
                 m_t.data, m_t.indices = dat[q], ind32[q]
-                w1 = (m_t @ a[-1][rows].T).T + stage[q]                        # (rows, Nct)
-                extra = pen_s[rows, u][:, None]
-                cand = [w1 + pen_cat[q] + extra]                               # latched layer
+                w1 = m_t @ a[-1][sel].T
+                w1 += stage_t[q]                                               # (Nct, rows)
+                extra = pen_s[sel, u][None, :]
+                c1 = w1 + pen_cat_t[q]
+                c1 += extra
+                cand = [c1]                                                    # latched layer
                 if n_layers == 2:   # not lit yet: no floor; latched where the next T_cat reaches it
-                    w0 = (m_t @ a[0][rows].T).T + stage[q]
-                    cand.insert(0, np.where(lit[q], w1, w0) + extra)
+                    w0 = m_t @ a[0][sel].T
+                    w0 += stage_t[q]
+                    c0 = np.where(lit_t[q], w1, w0)
+                    c0 += extra
+                    cand.insert(0, c0)
                 for lay, c_ in enumerate(cand):
-                    out[lay, rows] = np.minimum(out[lay, rows], c_)
-        return out.reshape(n_layers, ns, nc, nt)
+                    if rows is rows_all:
+                        np.minimum(out[lay], c_, out=out[lay])
+                    else:
+                        out[lay][:, rows] = np.minimum(out[lay][:, rows], c_)
+        return np.ascontiguousarray(out.transpose(0, 2, 1)).reshape(n_layers, ns, nc, nt)
 
     def _backward_step_joint(self, k: int, v_next: np.ndarray) -> np.ndarray:
         """The backward step over the whole grid product (a model change coupled SOC and the
