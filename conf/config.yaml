@@ -21,6 +21,11 @@ defaults:
   - dp: default
   - ecms: default
   - stats: default
+  # the controller catalogue (conf/controller/): the project's controllers; add yours in
+  # `controllers` (e.g. from a --configfile) and list it in sweep.controllers
+  - controller@controllers.rule: rule
+  - controller@controllers.mpc: mpc
+  - controller@controllers.ecms: ecms
   - _self_
 
 seed: 0   # master seed; every random stream derives from it

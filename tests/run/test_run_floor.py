@@ -4,7 +4,7 @@ import pandas as pd
 import pytest
 
 from iptm.config import ConfigError, load_config
-from iptm.run.config import GROUPS, run_config
+from iptm.run.config import run_config, run_groups
 from iptm.run.execute import execute_run
 from iptm.run.spec import RunSpec, parse_run_id, run_id, solver_tag
 
@@ -27,7 +27,9 @@ def test_run_ids_round_trip(rid):
     ("bin7-normal-mpc-exact-hr5-a-b", "is not <trip>"),
     ("bin7-normal-mpc-exact-h5", "is not <trip>"),
     ("bin7-normal-mpc-exact", "is not <trip>"),
-    ("bin7-normal-fuzzy", "controller='fuzzy'; allowed: rule, mpc, dp, ecms"),
+    ("bin7-normal-fu-zzy-x-y-z", "is not <trip>"),
+    ("bin7-normal-eco", "controller='eco'; allowed: rule, mpc, dp, ecms or a plug-in's entry name"),
+    ("bin7-normal-9lives", "controller='9lives'"),
     ("bin7-normal-mpc-psychic-hr5", "preview='psychic'"),
     ("bin7-normal-mpc-exact-hr0", "h_r=0"),
 ])
@@ -53,8 +55,9 @@ def test_run_config_takes_the_controllers_groups_and_writes_what_the_id_sets(con
     for rid in ("bin7-normal-rule", "bin7-normal-dp", "bin7-eco-ecms", "bin7-eco-mpc-estimated-hr20"):
         spec = parse_run_id(rid)
         rc = run_config(spec, cfg)
-        assert list(rc) == list(GROUPS[spec.controller])
-        assert all(rc[g] == cfg[g] for g in rc if g not in ("conditions", "mpc"))
+        assert list(rc) == list(run_groups(spec, cfg))
+        assert list(rc)[-1] == ("dp" if spec.controller == "dp" else "controller")
+        assert all(rc[g] == cfg[g] for g in rc if g not in ("conditions", "mpc", "controller"))
         assert rc["conditions"] == cfg["conditions"]                # untagged: the config's own
     mpc = run_config(parse_run_id("bin7-eco-mpc-estimated-hr20"), cfg)["mpc"]
     assert mpc == {**cfg["mpc"], "h_r": 20}

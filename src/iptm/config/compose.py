@@ -13,7 +13,7 @@ from typing import Any
 from hydra import compose as hydra_compose
 from hydra import initialize_config_dir
 from hydra.errors import HydraException
-from omegaconf import OmegaConf
+from omegaconf import OmegaConf, open_dict
 from omegaconf.errors import OmegaConfBaseException
 
 from iptm.config.cross import check_cross, check_ignored_overrides
@@ -42,6 +42,13 @@ def compose(overrides: Sequence[str] = (), config_dir: Path | str | None = None,
     except HydraException as err:
         raise ConfigError(f"cannot compose config with overrides {list(overrides)}: {err}") from None
     if values:
+        # the controller catalogue takes new entries (a user's controller), a sweep the list of
+        # them to run (sweep.controllers); their schemas check them (iptm.control.plugin_config)
+        if "controllers" in cfg:
+            OmegaConf.set_struct(cfg.controllers, False)
+        if "sweep" in cfg and "controllers" not in cfg.sweep and "controllers" in (values.get("sweep") or {}):
+            with open_dict(cfg.sweep):
+                cfg.sweep.controllers = []
         try:
             cfg = OmegaConf.merge(cfg, OmegaConf.create(dict(values)))  # type: ignore[assignment]
         except OmegaConfBaseException as err:

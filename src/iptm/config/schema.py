@@ -33,6 +33,7 @@ GROUP_SCHEMAS: dict[str, str] = {
     "report": "iptm.report.config:ReportConfig",
     "dp": "iptm.optimum.config:DPConfig",
     "ecms": "iptm.control.ecms:ECMSParams",
+    "controllers": "iptm.control.plugin_config:ControllerCatalogue",
     "stats": "iptm.pipeline.stats:StatsConfig",
 }
 

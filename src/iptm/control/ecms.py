@@ -38,10 +38,12 @@ from :func:`iptm.sim.plant.resolve_arrays`).
 """
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from pydantic import Field
 
-from iptm.config.schema import Strict
+from iptm.config.schema import Strict, validate_group
 from iptm.sim.params import Conditions, Constraints, PlantSettings
 from iptm.sim.plant import Command, PlantState, advance, engine_outputs, resolve_arrays
 from iptm.vehicle import models as m
@@ -204,3 +206,23 @@ class ECMSController:
         return Command(p_eng_w=float(pe[u]), engine_on=bool(on[u]),
                        info={"ecms_s": s, "ecms_heat_cl_g_per_c": w_cl, "ecms_heat_cat_g_per_c": w_cat,
                              "mode": mode})
+
+
+class ECMSPlugin:
+    """The A-ECMS as a controller of the catalogue (conf/controller/ecms.yaml,
+    iptm.control.protocol): its parameters are the run's ecms group; it knows the trip's length."""
+
+    def __init__(self) -> None:
+        self.ctl: ECMSController | None = None
+
+    def reset(self, run: Any) -> None:   # an iptm.control.protocol.RunContext (not imported: a
+        # rule that imports this module does not depend on the run floor's types)
+        self.ctl = ECMSController.for_trip(validate_group("ecms", run.config["ecms"]), run.vehicle, run.plant,
+                                           run.constraints, run.conditions, run.trace["v_mps"].to_numpy(float))
+
+    def step(self, state: PlantState, preview: Any = None) -> Command:
+        assert self.ctl is not None, "reset(run) first"
+        return self.ctl.command(state.k, state)
+
+    def stats(self) -> dict[str, Any]:
+        return {}

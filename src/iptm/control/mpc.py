@@ -31,6 +31,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from iptm.config.schema import validate_group
 from iptm.control.mpc_config import MPCConfig
 from iptm.control.mpc_nlp import NLPBuilder, StageNLP, capacities, solver_status
 from iptm.control.mpc_stage import NSP, NX, X_SCALE
@@ -227,15 +228,15 @@ class MPCController:
     # --- the controller --------------------------------------------------------------------------
 
     def solve(self, k: int, state: PlantState, warm: bool | None = None, solver: str | None = None,
-              start: tuple | None = None):
+              start: tuple | None = None, preview: Preview | None = None):
         """Solve the NLP of step k from ``state`` without changing the controller (no stats, no
         stored plan). ``warm``: start from the shifted previous solution (default: the config's
         ``warm_start``) or from the cold rule-based rollout; ``start`` = (x0, lam_x0, lam_g0)
         instead (a failed solve's last iterate). ``solver``: which of the NLP's solvers (default
         "warm" for a warm start, else "cold"; "retry<i>" for fallback.retries[i]). Returns (nlp,
         stage params, result dict or None, solution vector or None, status, success, iterations,
-        solve ms)."""
-        pv = self.preview.at(k, state.p_trac_w)
+        solve ms). ``preview``: this step's preview (default: built here, the same)."""
+        pv = self.preview.at(k, state.p_trac_w) if preview is None else preview
         self.last_preview = pv
         levels = self._levels(state.t_cat_c, state.t_cl_c)
         nlp, sp = self._stages(pv)
@@ -264,11 +265,11 @@ class MPCController:
         self.last_cpu_ms = (time.process_time() - c0) * 1e3
         return nlp, sp, pv, res, w, status, success, iters, solve_ms
 
-    def depart(self, state: PlantState) -> bool:
+    def depart(self, state: PlantState, preview: Preview | None = None) -> bool:
         """The first (cold) solve, done before departure from the initial state: a real controller
         solves while parked. Stored as the plan the step-0 solve warm-starts from; its time is
         recorded apart from the on-road steps. Returns whether it succeeded."""
-        nlp, sp, pv, res, w, status, success, iters, solve_ms = self.solve(0, state, warm=False)
+        nlp, sp, pv, res, w, status, success, iters, solve_ms = self.solve(0, state, warm=False, preview=preview)
         st = self.stats
         st.departure_ms, st.departure_cpu_ms = solve_ms, self.last_cpu_ms
         st.departure_iters, st.departure_status = iters, status
@@ -277,10 +278,11 @@ class MPCController:
         log.info("MPC departure solve: %s, %d iterations, %.1f ms", status, iters, solve_ms)
         return success
 
-    def command(self, k: int, state: PlantState) -> Command:
+    def command(self, k: int, state: PlantState, preview: Preview | None = None) -> Command:
+        """The engine request of step k (``preview``: this step's, else built from the builder)."""
         if k == 0 and self._prev is None and self.cfg.departure_solve and self.cfg.warm_start:
-            self.depart(state)
-        nlp, sp, pv, res, w, status, success, iters, solve_ms = self.solve(k, state)
+            self.depart(state, preview)
+        nlp, sp, pv, res, w, status, success, iters, solve_ms = self.solve(k, state, preview=preview)
         cpu_ms = self.last_cpu_ms
         retried = 0
         if self._prev is not None and self.cfg.warm_start:
@@ -292,7 +294,7 @@ class MPCController:
                 if r.start == "last" and res is not None and w is not None and np.all(np.isfinite(w)):
                     last = (w, np.asarray(res["lam_x"]).ravel(), np.asarray(res["lam_g"]).ravel())
                 nlp, sp, pv, res, w, status, success, it2, ms2 = self.solve(
-                    k, state, warm=r.start != "cold", solver=f"retry{i}", start=last)
+                    k, state, warm=r.start != "cold", solver=f"retry{i}", start=last, preview=preview)
                 iters, solve_ms, retried = iters + max(it2, 0), solve_ms + ms2, i + 1
                 cpu_ms += self.last_cpu_ms
                 self.stats.retries += 1
@@ -384,3 +386,62 @@ class MPCController:
         info.update(mpc_fallback=kind, mpc_slack_max=float("nan"), mpc_obj_g=float("nan"),
                     mpc_soc_end_pred=float("nan"))
         return Command(p_bat_w=cmd.p_bat_w, p_eng_w=cmd.p_eng_w, engine_on=cmd.engine_on, info=info)
+
+
+class MPCPlugin:
+    """The MPC as a controller of the catalogue (conf/controller/mpc.yaml, iptm.control.protocol):
+    its settings are the run's mpc group (with the run id's H_r), its fallback the baseline group's
+    rule-based controller; ``step`` solves on the preview the run floor passes."""
+
+    def __init__(self) -> None:
+        self.ctl: MPCController | None = None
+
+    @staticmethod
+    def preview_dt2_s(config) -> int:
+        """The preview's long stage: the one the MPC's long grid needs (mpc.long_grid)."""
+        return int(round(validate_group("mpc", config["mpc"]).preview_dt2_s))
+
+    def reset(self, run) -> None:   # an iptm.control.protocol.RunContext
+        mcfg: MPCConfig = validate_group("mpc", run.config["mpc"])
+        if mcfg.h_r != run.h_r:
+            raise ValueError(f"run {run.run_id}: mpc.h_r = {mcfg.h_r} differs from the run's H_r = {run.h_r} "
+                             "(run_config writes it): pass iptm.run.config.run_config(spec, cfg)")
+        self.ctl = MPCController(run.vehicle, run.conditions, run.constraints, run.plant, mcfg, run.preview,
+                                 validate_group("baseline", run.config["baseline"]))
+
+    def step(self, state: PlantState, preview: Preview | None) -> Command:
+        assert self.ctl is not None, "reset(run) first"
+        return self.ctl.command(state.k, state, preview)
+
+    def stats(self) -> dict:
+        """The solves of the run: times, iterations, fallbacks, retries, NLPs, machine load."""
+        ctl = self.ctl
+        assert ctl is not None, "reset(run) first"
+        st = ctl.stats
+        it = np.asarray(st.iterations, float)
+        out = _solve_stats(st.solve_ms)
+        out.update({k.replace("solve_ms", "solve_cpu_ms"): v for k, v in _solve_stats(st.solve_cpu_ms).items()})
+        out.update({"fallbacks": int(st.fallbacks),
+                    "fallback_kinds": dict(sorted(st.fallback_kinds.items())),
+                    "infeasible_solves": int(st.infeasible),
+                    "retries": int(st.retries),
+                    "retry_kinds": dict(sorted(st.retry_kinds.items())),
+                    "solver": ctl.cfg.solver,
+                    "solver_iterations_median": float(np.median(it)) if len(it) else None,
+                    "solver_iterations_max": float(it.max()) if len(it) else None,
+                    "nlp_build_s": float(ctl.build_s),
+                    "nlp_compiled": f"{sum(n.compiled for n in ctl.nlps.values())}/{len(ctl.nlps)}",
+                    "mpc_departure_ms": st.departure_ms,
+                    "mpc_departure_cpu_ms": st.departure_cpu_ms,
+                    "mpc_departure_iters": st.departure_iters,
+                    "load1_mean": float(np.mean(st.load1)) if st.load1 else None,
+                    "load1_max": float(np.max(st.load1)) if st.load1 else None})
+        return out
+
+
+def _solve_stats(ms: list[float]) -> dict[str, float | None]:
+    if not ms:
+        return {"solve_ms_median": None, "solve_ms_p95": None, "solve_ms_max": None}
+    a = np.asarray(ms, float)
+    return {"solve_ms_median": float(np.median(a)), "solve_ms_p95": float(np.percentile(a, 95)),
+            "solve_ms_max": float(a.max())}

@@ -39,9 +39,11 @@ conf/baseline/ come from ``python -m iptm.control.tune_baseline`` on standard cy
 """
 from __future__ import annotations
 
+from typing import Any
+
 from pydantic import Field, model_validator
 
-from iptm.config.schema import Strict
+from iptm.config.schema import Strict, validate_group
 from iptm.sim.plant import Command, PlantState
 from iptm.vehicle.params import VehicleParams
 
@@ -145,3 +147,23 @@ class RuleBasedController:
             p_eng = min(max(p_req, r.p_eng_min_w), self.p_eng_max_w)
             return Command(p_eng_w=p_eng, engine_on=True, info={"mode": "load_leveling"})
         return Command(p_eng_w=0.0, engine_on=False, info={"mode": "ev"})
+
+
+class RuleBasedPlugin:
+    """The rule-based baseline as a controller of the catalogue (conf/controller/rule.yaml,
+    iptm.control.protocol): its thresholds are the run's baseline group, its SOC target SOC_0."""
+
+    def __init__(self) -> None:
+        self.ctl: RuleBasedController | None = None
+
+    def reset(self, run: Any) -> None:   # an iptm.control.protocol.RunContext (not imported: a
+        # rule that imports this module does not depend on the run floor's types)
+        self.ctl = RuleBasedController(validate_group("baseline", run.config["baseline"]), run.vehicle,
+                                       run.conditions.soc0)
+
+    def step(self, state: PlantState, preview: Any = None) -> Command:
+        assert self.ctl is not None, "reset(run) first"
+        return self.ctl.command(state.k, state)
+
+    def stats(self) -> dict[str, Any]:
+        return {}

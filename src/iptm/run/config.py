@@ -1,23 +1,60 @@
-"""The config of a run: :func:`run_config` is the one place that says which config groups a run
-reads and writes what its id sets into them (the condition of its tag, the MPC's H_r and solver
-variant). The rules pass it as their ``params`` (a change elsewhere does not rerun a run) and
+"""The config of a run: :func:`run_config` is the one place that says which config groups a run reads
+(a controller's: the ``groups`` of its entry in the controller catalogue, ``controllers``,
+conf/controller/, plus the entry itself as group ``controller``; the DP's: ``DP_GROUPS``) and writes
+what its id sets into them (the condition of its tag, the H_r and solver variant). The rules pass it
+as their ``params`` (a change elsewhere does not rerun a run) and
 :func:`iptm.run.execute.execute_run` takes it; a run's ``config.yaml`` records it.
 """
 from __future__ import annotations
 
+import functools
 from typing import Any, Callable, Mapping
 
+import yaml
+
 from iptm.config.schema import ConfigError, validate_group
+from iptm.control.plugin_config import ControllerEntry
 from iptm.run.spec import RunSpec
 
-# The config groups each controller's runs read, in the order of the params Snakemake recorded for
-# the results (it compares the params' repr, so another order would rerun every run).
-GROUPS: dict[str, tuple[str, ...]] = {
-    "rule": ("vehicle", "constraints", "plant", "baseline", "conditions"),
-    "mpc": ("vehicle", "constraints", "plant", "baseline", "conditions", "mpc"),
-    "dp": ("vehicle", "conditions", "constraints", "plant", "baseline", "dp"),
-    "ecms": ("vehicle", "conditions", "constraints", "plant", "baseline", "ecms"),
-}
+# The config groups of a DP run (the optimum, not a controller of the catalogue), in the order of
+# the params Snakemake recorded for the results (it compares the params' repr).
+DP_GROUPS = ("vehicle", "conditions", "constraints", "plant", "baseline", "dp")
+
+
+# The project's controllers: entries conf/controller/<name>.yaml (the defaults of the config's
+# catalogue, conf/config.yaml), and the catalogue of a config slice without ``controllers``.
+PROJECT_CONTROLLERS = ("rule", "mpc", "ecms")
+
+
+@functools.lru_cache(maxsize=None)
+def _project_entries() -> dict[str, dict[str, Any]]:
+    from iptm.config.compose import CONF_DIR
+
+    return {n: yaml.safe_load((CONF_DIR / "controller" / f"{n}.yaml").read_text()) for n in PROJECT_CONTROLLERS}
+
+
+def controller_entry(cfg: Mapping[str, Any], name: str) -> ControllerEntry:
+    """Entry ``name`` of the config's controller catalogue (``controllers``; a config slice
+    without one: the project's entries, conf/controller/), or one error naming the entries."""
+    raw = cfg["controllers"] if "controllers" in cfg else _project_entries()
+    catalogue = validate_group("controllers", raw).root
+    if name not in catalogue:
+        raise ConfigError(f"controller {name!r} is not in the controller catalogue (controllers, "
+                          f"conf/controller/); allowed: {', '.join(sorted(catalogue)) or 'none'}")
+    return catalogue[name]
+
+
+def run_groups(spec: RunSpec, cfg: Mapping[str, Any]) -> tuple[str, ...]:
+    """The config groups of run ``spec``: its controller entry's ``groups`` and ``controller``."""
+    if spec.controller == "dp":
+        return DP_GROUPS
+    entry = controller_entry(cfg, spec.controller)
+    if entry.preview != (spec.preview is not None):
+        raise ConfigError(f"run {spec.run_id}: controller {spec.controller!r} "
+                          f"{'takes' if entry.preview else 'takes no'} preview (controllers.{spec.controller}"
+                          f".preview = {entry.preview}); allowed: <trip>-<drive>-{spec.controller}"
+                          f"{'-<exact|estimated>-hr<N>' if entry.preview else ''}[-<tag>]")
+    return (*entry.groups, "controller")
 
 
 def conditions_for(cfg: Mapping[str, Any], tag: str | None) -> dict[str, Any]:
@@ -44,7 +81,7 @@ def conditions_for(cfg: Mapping[str, Any], tag: str | None) -> dict[str, Any]:
 
 
 def _mpc(spec: RunSpec, cfg: Mapping[str, Any]) -> dict[str, Any]:
-    out = {**cfg["mpc"], "h_r": spec.h_r}
+    out = {**cfg["mpc"], "h_r": spec.h_r} if spec.h_r is not None else dict(cfg["mpc"])
     if spec.solver_variant:
         solver, warm = spec.solver_variant
         out.update(solver=solver, warm_start=warm)
@@ -55,15 +92,16 @@ def _mpc(spec: RunSpec, cfg: Mapping[str, Any]) -> dict[str, Any]:
 _SET_BY_ID: dict[str, Callable[[RunSpec, Mapping[str, Any]], dict[str, Any]]] = {
     "conditions": lambda spec, cfg: conditions_for(cfg, spec.condition_tag),
     "mpc": _mpc,
+    "controller": lambda spec, cfg: controller_entry(cfg, spec.controller).dump(),
 }
 
 
 def run_config(spec: RunSpec, cfg: Mapping[str, Any]) -> dict[str, Any]:
     """The config of run ``spec`` from the composed config ``cfg``: the groups its controller reads
-    (``GROUPS``), with the conditions of its condition tag and, for an MPC run, the id's H_r (and
-    solver variant) written into the mpc group."""
-    groups = GROUPS[spec.controller]
-    missing = [g for g in groups if g not in cfg]
+    (:func:`run_groups`), with the conditions of its condition tag, for an MPC run the id's H_r
+    (and solver variant) written into the mpc group, and its controller's entry as ``controller``."""
+    groups = run_groups(spec, cfg)
+    missing = [g for g in groups if g not in cfg and g != "controller"]
     if missing:
         raise ConfigError(f"run {spec.run_id}: config lacks groups {missing}; a {spec.controller} run "
                           f"reads {list(groups)}")

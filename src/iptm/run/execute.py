@@ -1,5 +1,7 @@
-"""One run = (ego trip, drive normal|eco, controller rule|mpc|dp|ecms, preview exact|estimated, H_r,
-initial state) -> ``RES/runs/<run_id>/{trajectory.parquet, summary.json, config.yaml}``.
+"""One run = (ego trip, drive normal|eco, controller, preview exact|estimated, H_r, initial state)
+-> ``RES/runs/<run_id>/{trajectory.parquet, summary.json, config.yaml}``. The controller is an
+entry of the controller catalogue (rule, mpc, ecms or a plug-in; iptm.control.protocol), or the
+DP optimum.
 
 Inputs are plain DataFrames so that any trace can be run: an ego trip (``trip_normal.parquet`` or
 ``trip_eco.parquet``: ``t_s, pos_m, v_mps``), the bin forecast (``forecast.parquet``) for the
@@ -19,13 +21,22 @@ import pandas as pd
 import yaml
 
 from iptm.config import validate_group
+from iptm.control.plugin_config import ControllerEntry
+from iptm.control.protocol import Controller, PlantLoop, RunContext, make_controller
 from iptm.io import atomic_write_json, atomic_write_parquet, atomic_write_text
-from iptm.run.config import GROUPS
+from iptm.run.config import DP_GROUPS
 from iptm.run.spec import RunSpec
 from iptm.sim.plant import SimResult, simulate
 from iptm.vehicle import models as m
 
 log = logging.getLogger(__name__)
+
+# The classes of the project's controller entries (conf/controller/), named here so that a rule
+# running them depends on their code: the entries load them by name, and code_deps
+# (iptm.pipeline.workflow) follows module strings. tests/run/test_plugin.py checks they agree.
+BUILTIN_CONTROLLERS = {"rule": "iptm.control.rule_based:RuleBasedPlugin",
+                       "ecms": "iptm.control.ecms:ECMSPlugin",
+                       "mpc": "iptm.control.mpc:MPCPlugin"}
 
 
 @dataclass
@@ -44,16 +55,28 @@ def _solve_stats(ms: list[float]) -> dict[str, float | None]:
             "solve_ms_max": float(a.max())}
 
 
+def _class_dt2(spec: RunSpec, entry: ControllerEntry, ctl: Controller, cfg: Mapping[str, Any]) -> int:
+    """The preview's long stage of a controller whose entry leaves it to the class."""
+    fn = getattr(ctl, "preview_dt2_s", None)
+    if not callable(fn):
+        raise ValueError(f"run {spec.run_id}: controllers.{spec.controller}.preview_dt2_s is null and "
+                         f"{entry.cls} has no preview_dt2_s(config); allowed: an integer >= 1 s in the entry")
+    return int(fn(cfg))
+
+
 def execute_run(spec: RunSpec, cfg: Mapping[str, Any], trace: pd.DataFrame,
                 forecast: pd.DataFrame | None = None, eco_plans: pd.DataFrame | None = None,
                 out_dir: str | Path | None = None) -> RunResult:
     """Simulate one run on the plant and (if ``out_dir``) write its three files there.
 
     ``cfg`` is the run's config, ``run_config(spec, composed_config)``: exactly the groups its
-    controller reads, as plain dicts. ``trace`` is the driven 1 Hz trace (``t_s, pos_m, v_mps``)."""
-    from iptm.control.rule_based import RuleBasedController
-
-    groups = GROUPS[spec.controller]
+    controller reads, as plain dicts, and (any run but the DP's) its controller's entry as group
+    ``controller`` (iptm.control.protocol). ``trace`` is the driven 1 Hz trace (``t_s, pos_m, v_mps``)."""
+    if spec.controller != "dp" and not isinstance(cfg.get("controller"), Mapping):
+        raise ValueError(f"run {spec.run_id}: config has no controller entry (groups {sorted(cfg)}): pass "
+                         "iptm.run.config.run_config(spec, cfg)")
+    entry = None if spec.controller == "dp" else ControllerEntry.model_validate(dict(cfg["controller"]))
+    groups = DP_GROUPS if entry is None else (*entry.groups, "controller")
     if sorted(cfg) != sorted(groups):
         raise ValueError(f"run {spec.run_id}: config has groups {sorted(cfg)}; a {spec.controller} run "
                          f"takes exactly {list(groups)}: pass iptm.run.config.run_config(spec, cfg)")
@@ -61,71 +84,47 @@ def execute_run(spec: RunSpec, cfg: Mapping[str, Any], trace: pd.DataFrame,
     cond = validate_group("conditions", cfg["conditions"])
     cons = validate_group("constraints", cfg["constraints"])
     plant = validate_group("plant", cfg["plant"])
-    base = validate_group("baseline", cfg["baseline"])
     for col in ("t_s", "v_mps"):
         if col not in trace.columns:
             raise ValueError(f"run {spec.run_id}: trace lacks column {col!r}; has {list(trace.columns)}")
-    if spec.drive == "eco" and spec.controller == "mpc" and eco_plans is None:
+    if spec.drive == "eco" and spec.preview is not None and eco_plans is None:
         log.warning("run %s: eco drive without eco plans: the short range is the driven eco trace", spec.run_id)
     resolved: dict[str, Any] = {"run": {**asdict(spec), "run_id": spec.run_id}}
     resolved.update({g: dict(cfg[g]) for g in groups})
     t0, c0 = time.perf_counter(), time.process_time()
-    mpc_stats = None
     extra_stats: dict[str, Any] = {}
-    if spec.controller == "rule":
-        ctl = RuleBasedController(base, vp, cond.soc0)
-    elif spec.controller == "ecms":
-        from iptm.control.ecms import ECMSController
-        ctl = ECMSController.for_trip(validate_group("ecms", cfg["ecms"]), vp, plant, cons, cond,
-                                      trace["v_mps"].to_numpy(float))
-    elif spec.controller == "dp":
+    ctl: Controller | None = None
+    if entry is None:
         from iptm.optimum.dp import DPPolicy, DPProblem
         problem = DPProblem(vp, cond, cons, plant, validate_group("dp", cfg["dp"]), trace["v_mps"].to_numpy(float))
         sol = problem.solve()
         extra_stats = sol.stats   # the policy adds its value to it while the plant runs it
-        ctl = DPPolicy(problem, sol)
+        loop: Any = DPPolicy(problem, sol)
     else:
-        from iptm.control.mpc import MPCController
-        from iptm.forecast.preview import PreviewBuilder
-        mcfg = validate_group("mpc", cfg["mpc"])
-        if mcfg.h_r != spec.h_r:
-            raise ValueError(f"run {spec.run_id}: mpc.h_r = {mcfg.h_r} differs from the run's H_r = {spec.h_r} "
-                             "(run_config writes it): pass iptm.run.config.run_config(spec, cfg)")
-        resolved["mpc"] = mcfg.model_dump()
-        p_aux = float(m.aux_power_w(vp, cond.heating))
-        pb = PreviewBuilder(vp, trace, mcfg.h_r, mcfg.preview_dt2_s, p_aux, spec.preview,  # type: ignore[arg-type]
-                            forecast=forecast, eco_plans=eco_plans if spec.drive == "eco" else None)
-        ctl = MPCController(vp, cond, cons, plant, mcfg, pb, base)
-        mpc_stats = ctl.stats
-    res: SimResult = simulate(vp, trace["v_mps"].to_numpy(float), cond, cons, ctl, plant)
+        ctl = make_controller(spec.controller, entry)
+        pb = None
+        if entry.preview:
+            from iptm.forecast.preview import PreviewBuilder
+            dt2 = entry.preview_dt2_s if entry.preview_dt2_s is not None else _class_dt2(spec, entry, ctl, cfg)
+            pb = PreviewBuilder(vp, trace, int(spec.h_r), dt2, float(m.aux_power_w(vp, cond.heating)),  # type: ignore[arg-type]
+                                spec.preview, forecast=forecast,  # type: ignore[arg-type]
+                                eco_plans=eco_plans if spec.drive == "eco" else None)
+        ctl.reset(RunContext(spec.run_id, vp, cond, cons, plant, {g: cfg[g] for g in entry.groups}, trace,
+                             spec.drive, spec.preview, spec.h_r, pb))
+        loop = PlantLoop(ctl, pb)
+    if "mpc" in resolved:   # the MPC's settings as it ran them (its schema's defaults filled in)
+        resolved["mpc"] = validate_group("mpc", cfg["mpc"]).model_dump()
+    res: SimResult = simulate(vp, trace["v_mps"].to_numpy(float), cond, cons, loop, plant)
     wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     summary = dict(res.summary)
     # cpu_s: this process's CPU time (a contended machine inflates wall_s, not cpu_s)
     summary.update({"run_id": spec.run_id, "wall_s": wall, "cpu_s": cpu, **asdict(spec), **extra_stats})
-    if mpc_stats is not None:
-        it = np.asarray(mpc_stats.iterations, float)
-        summary.update(_solve_stats(mpc_stats.solve_ms))
-        summary.update({k.replace("solve_ms", "solve_cpu_ms"): v
-                        for k, v in _solve_stats(mpc_stats.solve_cpu_ms).items()})
-        summary.update({"fallbacks": int(mpc_stats.fallbacks),
-                        "fallback_kinds": dict(sorted(mpc_stats.fallback_kinds.items())),
-                        "infeasible_solves": int(mpc_stats.infeasible),
-                        "retries": int(mpc_stats.retries),
-                        "retry_kinds": dict(sorted(mpc_stats.retry_kinds.items())),
-                        "solver": resolved["mpc"]["solver"],
-                        "solver_iterations_median": float(np.median(it)) if len(it) else None,
-                        "solver_iterations_max": float(it.max()) if len(it) else None,
-                        "nlp_build_s": float(ctl.build_s),
-                        "nlp_compiled": f"{sum(n.compiled for n in ctl.nlps.values())}/{len(ctl.nlps)}",
-                        "mpc_departure_ms": mpc_stats.departure_ms,
-                        "mpc_departure_cpu_ms": mpc_stats.departure_cpu_ms,
-                        "mpc_departure_iters": mpc_stats.departure_iters,
-                        "load1_mean": float(np.mean(mpc_stats.load1)) if mpc_stats.load1 else None,
-                        "load1_max": float(np.max(mpc_stats.load1)) if mpc_stats.load1 else None})
-    else:
-        summary.update(_solve_stats([]))
-        summary.update({k.replace("solve_ms", "solve_cpu_ms"): v for k, v in _solve_stats([]).items()})
-        summary.update({"fallbacks": 0, "infeasible_solves": 0})
+    # a controller without solves reports none (the tables' columns); its own stats follow
+    base: dict[str, Any] = {**_solve_stats([]),
+                            **{k.replace("solve_ms", "solve_cpu_ms"): v for k, v in _solve_stats([]).items()},
+                            "fallbacks": 0, "infeasible_solves": 0}
+    stats = dict(ctl.stats()) if ctl is not None else {}
+    summary.update(stats if set(base) <= set(stats) else {**base, **stats})
     log.info("run %s: fuel %.1f g (corrected %.1f g), SOC %.3f -> %.3f, fallbacks %d, %.1f s",
              spec.run_id, summary["fuel_g"], summary["fuel_corr_g"], summary["soc_init"],
              summary["soc_end"], summary["fallbacks"], wall)

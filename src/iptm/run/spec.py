@@ -2,10 +2,14 @@
 :func:`parse_run_id` (the only parser of run ids: rules, scripts and tables all use it).
 
 Grammar: ``<trip>-<drive>-<controller>[-<preview>-hr<H_r>][-<tag>]``: an MPC run has a preview and a
-short horizon (``bin7-eco-mpc-estimated-hr5``), the others have neither (``bin7-normal-rule``,
-``-dp``, ``-ecms``). The optional tag is a condition of a conditions sweep (``cold_m7``,
-:attr:`iptm.pipeline.config.ConditionVariant.tag`) or, on an MPC run, a solver variant
-``<solver><warm|cold>`` (``ipoptcold``, :func:`solver_tag`). Labels use letters, digits, ``_``, ``.``.
+short horizon (``bin7-eco-mpc-estimated-hr5``), the rule-based, DP and A-ECMS runs have neither
+(``bin7-normal-rule``, ``-dp``, ``-ecms``). A plug-in controller (an entry of ``conf/controller/``,
+:mod:`iptm.control.protocol`) is named by its entry, with a preview and H_r when its entry takes a
+preview (``bin7-eco-soc_hold``, ``bin7-eco-mine-exact-hr5``); whether the catalogue has that entry
+is the config's to say (:func:`iptm.run.config.run_config`), not the id's. The optional tag is a
+condition of a conditions sweep (``cold_m7``, :attr:`iptm.pipeline.config.ConditionVariant.tag`) or,
+on an MPC run, a solver variant ``<solver><warm|cold>`` (``ipoptcold``, :func:`solver_tag`). Labels
+use letters, digits, ``_``, ``.``.
 """
 from __future__ import annotations
 
@@ -17,9 +21,19 @@ from iptm.control.mpc_config import MPCConfig
 
 _LABEL = re.compile(r"^[A-Za-z0-9_.]+$")
 DRIVES = ("normal", "eco")
-CONTROLLERS = ("rule", "mpc", "dp", "ecms")
-PREVIEW_CONTROLLERS = ("mpc",)   # controllers with a preview and a short horizon H_r in their id
+CONTROLLERS = ("rule", "mpc", "dp", "ecms")   # the project's own; a plug-in adds its entry's name
+PREVIEW_CONTROLLERS = ("mpc",)   # the project's controllers with a preview and a short horizon H_r in their id
 PREVIEWS = ("exact", "estimated")
+_NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")   # a controller's name (an entry of conf/controller/)
+RESERVED = (*DRIVES, *PREVIEWS)   # not a controller's name: the id would read ambiguously
+
+
+def check_controller_name(name: str) -> None:
+    """A controller name that run ids can carry: letters, digits and ``_`` (a letter first), not a
+    drive or preview word."""
+    if not isinstance(name, str) or not _NAME.match(name) or name in RESERVED:
+        raise ValueError(f"controller={name!r}; allowed: {', '.join(CONTROLLERS)} or a plug-in's entry name "
+                         f"(letters, digits, '_', a letter first; not {', '.join(RESERVED)})")
 SOLVERS: tuple[str, ...] = get_args(MPCConfig.model_fields["solver"].annotation)   # mpc.solver's values
 _SOLVER_TAG = re.compile(rf"^({'|'.join(SOLVERS)})(warm|cold)$")
 
@@ -30,7 +44,7 @@ class RunSpec:
     variant (the condition of a conditions-sweep run, or an MPC run's solver variant)."""
     trip: str
     drive: Literal["normal", "eco"]
-    controller: Literal["rule", "mpc", "dp", "ecms"]
+    controller: str   # rule, mpc, dp, ecms or a plug-in's entry name
     preview: Literal["exact", "estimated"] | None = None
     h_r: int | None = None
     tag: str | None = None
@@ -40,13 +54,14 @@ class RunSpec:
             raise ValueError(f"trip label {self.trip!r}: use letters, digits, '_' or '.'")
         if self.drive not in DRIVES:
             raise ValueError(f"drive={self.drive!r}; allowed: {', '.join(DRIVES)}")
-        if self.controller not in CONTROLLERS:
-            raise ValueError(f"controller={self.controller!r}; allowed: {', '.join(CONTROLLERS)}")
-        if self.controller in PREVIEW_CONTROLLERS:
+        check_controller_name(self.controller)
+        builtin = self.controller in CONTROLLERS
+        if self.controller in PREVIEW_CONTROLLERS or (not builtin and (self.preview, self.h_r) != (None, None)):
             if self.preview not in PREVIEWS:
-                raise ValueError(f"preview={self.preview!r} for an MPC run; allowed: {', '.join(PREVIEWS)}")
+                raise ValueError(f"preview={self.preview!r} for a {self.controller} run; allowed: "
+                                 f"{', '.join(PREVIEWS)}")
             if self.h_r is None or int(self.h_r) < 1:
-                raise ValueError(f"h_r={self.h_r} for an MPC run; must be an integer >= 1")
+                raise ValueError(f"h_r={self.h_r} for a {self.controller} run; must be an integer >= 1")
         elif self.preview is not None or self.h_r is not None:
             raise ValueError(f"a {self.controller} run takes no preview/h_r (got preview={self.preview!r}, "
                              f"h_r={self.h_r})")
@@ -74,7 +89,7 @@ def run_id(trip: str, drive: str, controller: str, preview: str | None = None,
     """Readable run id: ``bin7-eco-mpc-estimated-hr5``, ``bin7-normal-rule`` (also ``-dp``,
     ``-ecms``), optional ``-<tag>``."""
     parts = [trip, drive, controller]
-    if controller in PREVIEW_CONTROLLERS:
+    if controller in PREVIEW_CONTROLLERS or (controller not in CONTROLLERS and preview is not None):
         parts += [str(preview), f"hr{int(h_r)}"]  # type: ignore[arg-type]
     if tag:
         parts.append(tag)
@@ -91,7 +106,9 @@ def solver_tag(solver: str, warm_start: bool) -> str:
 def parse_run_id(rid: str) -> RunSpec:
     """Inverse of :func:`run_id` (for Snakemake wildcards): one clear error for any other string."""
     parts = rid.split("-")
-    n_fixed = 5 if len(parts) >= 3 and parts[2] in PREVIEW_CONTROLLERS else 3
+    # a preview and a horizon follow the controller: the MPC's always, a plug-in's when its entry takes one
+    n_fixed = 5 if len(parts) >= 3 and (parts[2] in PREVIEW_CONTROLLERS or (
+        parts[2] not in CONTROLLERS and len(parts) >= 5 and parts[3] in PREVIEWS)) else 3
     if len(parts) in (n_fixed, n_fixed + 1) and (n_fixed == 3 or re.fullmatch(r"hr\d+", parts[4])):
         tag = parts[n_fixed] if len(parts) > n_fixed else None
         try:
@@ -100,5 +117,5 @@ def parse_run_id(rid: str) -> RunSpec:
             return RunSpec(parts[0], parts[1], parts[2], tag=tag)  # type: ignore[arg-type]
         except ValueError as err:
             raise ValueError(f"run id {rid!r}: {err}") from None
-    raise ValueError(f"run id {rid!r} is not <trip>-<normal|eco>-<rule|dp|ecms>[-tag] or "
-                     f"<trip>-<normal|eco>-mpc-<exact|estimated>-hr<N>[-tag]")
+    raise ValueError(f"run id {rid!r} is not <trip>-<normal|eco>-<rule|dp|ecms|plug-in>[-tag] or "
+                     f"<trip>-<normal|eco>-<mpc|plug-in>-<exact|estimated>-hr<N>[-tag]")
