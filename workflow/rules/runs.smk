@@ -1,5 +1,6 @@
 # Control runs (issue 5/6): one job per run of the sweep (conf/sweep/, cases from conf/case/).
-# run_id: <trip>-<normal|eco>-rule[-<tag>] or <trip>-<normal|eco>-mpc-<exact|estimated>-hr<H_r>[-<tag>];
+# run_id: <trip>-<normal|eco>-rule[-<tag>] or <trip>-<normal|eco>-mpc-<exact|estimated>-hr<H_r>[-<tag>]
+# (a plug-in controller of sweep.controllers, conf/controller/, likewise by its entry's name);
 # trip bin<b> or bin<b>_q<pct> (several egos per bin), tag a condition of a conditions sweep.
 from iptm.run.config import conditions_for
 
@@ -39,14 +40,14 @@ rule run:
     """One closed-loop run of a controller on an ego trip."""
     input:
         # an MPC run also waits for the compiled NLPs (mpc_compile)
-        unpack(lambda wc: wf.run_inputs(wc, RES, RUN_CODE, nlp=NLP_REPORT)),
+        unpack(lambda wc: wf.run_inputs(wc, RES, RUN_CODE, nlp=NLP_REPORT, cfg=CFG)),
     output:
         trajectory=f"{RES}/runs/{{run_id}}/trajectory.parquet",
         summary=f"{RES}/runs/{{run_id}}/summary.json",
         config=f"{RES}/runs/{{run_id}}/config.yaml",
         provenance=f"{RES}/runs/{{run_id}}/provenance.json",  # package versions, git commit
     wildcard_constraints:
-        run_id=r"bin\d+(_q[0-9.]+)?-(normal|eco)-(rule|mpc-(exact|estimated)-hr\d+)(-(warm|cold)_[mp][0-9.]+)?",
+        run_id=wf.run_rule_pattern(CFG),   # rule, mpc and the plug-ins of sweep.controllers
     params:
         cfg=lambda wc: wf.run_params(wc, CFG),  # iptm.run.config.run_config: an MPC run also depends on
         # conf/mpc (H_r from the run id), a rule run not; the conditions are the variant of the id's tag

@@ -21,6 +21,8 @@ GAP_COLUMNS = ["trip", "drive", "case", "run_id", "controller", "preview", "h_r"
 def _case_names(cases: Mapping[str, Any] | None, drive: str, controller: str, preview: str | None) -> str:
     if controller in ("dp", "ecms"):
         return controller.upper()
+    if controller not in ("rule", "mpc"):   # a plug-in controller: the name of its entry
+        return controller
     if not cases:
         return ""
     names = [n for n, c in cases.items() if c["drive"] == drive and c["controller"] == controller
@@ -72,7 +74,7 @@ def gap_table(summary_files: Iterable[str | Path], cases: Mapping[str, Any] | No
         rows.append(row)
     df = pd.DataFrame(rows, columns=GAP_COLUMNS)
     order = {"dp": 0, "rule": 1, "ecms": 2, "mpc": 3}
-    df["_o"] = df.controller.map(order)
+    df["_o"] = df.controller.map(order).fillna(len(order))   # plug-in controllers last
     return df.sort_values(["trip", "drive", "_o", "preview", "h_r"]).drop(columns="_o").reset_index(drop=True)
 
 

@@ -70,6 +70,11 @@ class SweepConfig(Strict):
     # which ego trips get the DP optimum and A-ECMS references (optimum_gap): every ego trip of the
     # sweep, or each bin's representative ego only (the one the per-bin figures draw)
     optimum: Literal["all", "representative"] = "all"
+    # controllers of the catalogue (the config's ``controllers``, conf/controller/, e.g. a user's
+    # plug-in) run in every case of the sweep beside the cases' own: one without a preview on each
+    # (trip, drive, condition) of the runs, one with a preview on each run that has a preview (its
+    # preview and H_r); their runs join the summary and gap tables and figures by the entry's name
+    controllers: list[str] = Field(default_factory=list)
 
     @model_validator(mode="after")
     def _bins(self):
@@ -79,6 +84,8 @@ class SweepConfig(Strict):
             raise ValueError(f"bins={bad}: bins are numbered from 1")
         if len(set(self.bins)) != len(self.bins):
             raise ValueError(f"bins={self.bins} contain duplicates")
+        if len(set(self.controllers)) != len(self.controllers):
+            raise ValueError(f"controllers={self.controllers} contain duplicates")
         tags = [c.tag for c in self.conditions]
         dup = sorted({t for t in tags if tags.count(t) > 1})
         if dup:

@@ -14,11 +14,11 @@ from numbers import Integral
 from typing import Any, Mapping
 
 from iptm.config.schema import ConfigError, validate_group
-from iptm.run.config import conditions_for
+from iptm.run.config import conditions_for, controller_entry
 from iptm.run.spec import RunSpec
 from iptm.traffic.ego import EgoTrip, ego_label, ego_trips, label_bin
 
-__all__ = ["trip_bin", "expand", "case_run", "sweep_trips", "condition_tags", "horizons"]
+__all__ = ["trip_bin", "expand", "plugin_runs", "case_run", "sweep_trips", "condition_tags", "horizons"]
 
 
 def trip_bin(spec: RunSpec) -> int | None:
@@ -72,7 +72,32 @@ def expand(cfg: Mapping[str, Any]) -> list[RunSpec]:
                                   f"allowed: {', '.join(cases)}")
             runs.update(_run(cases[name], t.label, h, tag) for t in trips for h in block.h_r
                         for tag in tags)
+    runs.update(plugin_runs(cfg, runs))
     return sorted(runs, key=lambda r: (trip_bin(r), r.run_id))
+
+
+def plugin_runs(cfg: Mapping[str, Any], case_runs: set[RunSpec]) -> set[RunSpec]:
+    """The runs of ``sweep.controllers`` in every case of the sweep's runs ``case_runs``: a
+    controller without a preview on each (trip, drive, tag), one with a preview on each run that
+    has one (same preview and H_r)."""
+    out: set[RunSpec] = set()
+    for name in validate_group("sweep", cfg["sweep"]).controllers:
+        if name in ("rule", "mpc", "dp"):
+            raise ConfigError(f"sweep.controllers lists {name!r}, which the cases run already; allowed: "
+                              "other entries of the controller catalogue (controllers)")
+        try:
+            entry = controller_entry(cfg, name)
+            if entry.preview:
+                mine = {RunSpec(r.trip, r.drive, name, r.preview, r.h_r, r.tag) for r in case_runs if r.preview}
+            else:
+                mine = {RunSpec(r.trip, r.drive, name, tag=r.tag) for r in case_runs}
+        except ValueError as err:   # a name run ids cannot carry (RunSpec) or not in the catalogue
+            raise ConfigError(f"sweep.controllers: {err}") from None
+        if not mine:
+            raise ConfigError(f"sweep.controllers: {name!r} takes a preview, but the sweep has no case with one; "
+                              "allowed: a sweep with an MPC case, or an entry with preview: false")
+        out |= mine
+    return out
 
 
 def case_run(cfg: Mapping[str, Any], case: str, trip: int | str, h_r: int,

@@ -206,17 +206,59 @@ def catalyst_trip(wildcards, drives: Mapping[str, Any], res: str) -> dict[str, s
     return {"trip": f"{res}/{trip}"} if trip else {}
 
 
-def run_inputs(wildcards, res: str, code: list[str], nlp: str | None = None) -> dict[str, Any]:
+def run_rule_pattern(cfg: Mapping[str, Any]) -> str:
+    """The run ids of rule ``run``: the rule-based and MPC runs and those of the plug-in
+    controllers of ``sweep.controllers`` (the DP and A-ECMS runs are rule ``optimum_run``'s)."""
+    from iptm.config import validate_group
+    from iptm.run.config import controller_entry
+
+    plain, with_preview = ["rule"], ["mpc"]
+    for name in validate_group("sweep", cfg["sweep"]).controllers:
+        if name != "ecms":
+            (with_preview if controller_entry(cfg, name).preview else plain).append(name)
+    return (r"bin\d+(_q[0-9.]+)?-(normal|eco)-(" + "|".join(plain) + "|(" + "|".join(with_preview)
+            + r")-(exact|estimated)-hr\d+)(-(warm|cold)_[mp][0-9.]+)?").replace("(mpc)-", "mpc-")
+
+
+def plugin_code(wildcards, cfg: Mapping[str, Any]) -> list[str]:
+    """The source file of a plug-in controller's module (a user's package, outside the checkout:
+    an absolute path), so that a change of it reruns its runs; none for the project's controllers,
+    whose code is the run script's (``code``)."""
+    import importlib.util
+
+    from iptm.run.config import controller_entry
+    from iptm.run.spec import CONTROLLERS, parse_run_id
+
+    spec = parse_run_id(wildcards.run_id)
+    if spec.controller in CONTROLLERS:
+        return []
+    module = controller_entry(cfg, spec.controller).cls.partition(":")[0]
+    if module.split(".")[0] == "iptm":
+        return []
+    try:
+        found = importlib.util.find_spec(module)
+    except ModuleNotFoundError:
+        found = None
+    return [found.origin] if found is not None and found.origin and os.path.isfile(found.origin) else []
+
+
+def run_inputs(wildcards, res: str, code: list[str], nlp: str | None = None,
+               cfg: Mapping[str, Any] | None = None) -> dict[str, Any]:
     """The inputs of a run rule: the driven trip, the forecast of an estimated preview, the eco
-    plans of an eco MPC run, and (``nlp``) the compiled NLPs an MPC run waits for."""
+    plans of an eco run with a preview, (``nlp``) the compiled NLPs an MPC run waits for, and
+    (``cfg``) a plug-in controller's module file."""
     from iptm.run.spec import parse_run_id
 
     spec = parse_run_id(wildcards.run_id)
     ego = f"{res}/ego/{spec.trip}"
     inp: dict[str, Any] = {"trip": f"{ego}/trip_{spec.drive}.parquet", "code": code}
+    if cfg is not None:
+        extra = plugin_code(wildcards, cfg)
+        if extra:
+            inp["code"] = [*code, *extra]
     if spec.preview == "estimated":
         inp["forecast"] = f"{ego}/forecast.parquet"
-    if spec.drive == "eco" and spec.controller == "mpc":
+    if spec.drive == "eco" and spec.preview is not None:
         inp["plans"] = f"{ego}/eco_plans.parquet"
     if nlp is not None and spec.controller == "mpc":
         inp["nlp"] = nlp

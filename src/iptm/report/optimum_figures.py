@@ -11,6 +11,8 @@ from iptm.report import style  # noqa: F401  (backend and rc settings)
 def _label(row) -> str:
     if row.controller in ("rule", "ecms"):
         return {"rule": "rule-based", "ecms": "A-ECMS"}[row.controller]
+    if row.controller != "mpc":   # a plug-in controller: its entry's name (conf/controller/)
+        return row.controller + (f" {row.preview}, H_r {int(row.h_r)} s" if row.preview != "none" else "")
     name = f"MPC {row.preview}, H_r {int(row.h_r)} s"
     return f"{row.case}: {name}" if row.case else name
 
