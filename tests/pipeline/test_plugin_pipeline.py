@@ -11,7 +11,7 @@ import subprocess
 
 import pandas as pd
 import pytest
-from pipeline_helpers import OVERRIDES, REPO, SNAKEMAKE, planned_jobs
+from pipeline_helpers import OVERRIDES, REPO, SNAKEMAKE
 
 pytestmark = pytest.mark.slow
 EXAMPLES = REPO / "docs" / "examples"
@@ -20,6 +20,9 @@ EXAMPLES = REPO / "docs" / "examples"
 def test_docs_example_controller_runs_in_every_case_and_joins_the_gap_table(checkout, res):
     pres = checkout / "results_plugin"
     shutil.copytree(res, pres)
+    # the copy has no Snakemake metadata: its gap table would count as up to date (as after a
+    # move); removed, it is made again from the DP runs and every run, the example's among them
+    (pres / "tables" / "optimum_gap.csv").unlink()
     target = "results_plugin/tables/optimum_gap.csv"
     cmd = [str(SNAKEMAKE), "-j2", target, "--configfile", str(EXAMPLES / "soc_hold.yaml"), "--config",
            "results_dir=results_plugin", "overrides=[" + ",".join(f'"{o}"' for o in OVERRIDES) + "]"]
@@ -28,7 +31,10 @@ def test_docs_example_controller_runs_in_every_case_and_joins_the_gap_table(chec
     assert out.returncode == 0, out.stderr[-6000:]
     trips = pd.read_csv(res / "tables" / "optimum_gap.csv")[["trip", "drive"]].drop_duplicates()
     # the example's runs on each trip of the gap table, and the table itself; nothing else
-    assert planned_jobs(out.stdout + "\n" + out.stderr) == {"run": len(trips), "optimum_gap": 1}
+    new = {p.name for p in (pres / "runs").iterdir()} - {p.name for p in (res / "runs").iterdir()}
+    assert new == {f"{t}-{d}-soc_hold" for t, d in zip(trips.trip, trips.drive)}, out.stderr[-3000:]
+    for f in ("tables/summary.csv", "tables/optimum_convergence.csv", "runs/bin7-normal-dp/summary.json"):
+        assert (pres / f).stat().st_mtime == (res / f).stat().st_mtime, f"{f} was remade"
     gap = pd.read_csv(pres / "tables" / "optimum_gap.csv")
     mine = gap[gap.controller == "soc_hold"]
     assert sorted(zip(mine.trip, mine.drive)) == sorted(zip(trips.trip, trips.drive))
