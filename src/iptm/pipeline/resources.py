@@ -6,8 +6,11 @@
 A benchmark file belongs to the rule whose ``benchmark:`` wrote it; the rule is recovered from the
 file name (``runs/<run_id>.tsv`` -> run, ``eco_ego_bin7.tsv`` -> eco_ego, ...) by the patterns
 below, which follow the rule files. The profile block requests ``headroom`` x the measured peak
-memory (rounded up to 100 MB) and ``runtime_factor`` x the longest wall time (whole minutes, at
-least ``min_runtime_min``): requests follow measurements, not guesses.
+memory plus ``overhead_mb`` (rounded up to 100 MB) and ``runtime_factor`` x the longest wall time
+(whole minutes, at least ``min_runtime_min``): requests follow measurements, not guesses. The
+overhead is the Snakemake process that runs the job inside its SLURM allocation (the executor
+plugin's job step: about 320 MB RSS measured on the one-node test cluster), which a benchmark
+file does not count but a cluster that enforces memory (cgroups) does.
 """
 from __future__ import annotations
 
@@ -30,6 +33,7 @@ PATTERNS: list[tuple[str, str]] = [
     (r"^catalyst_id/figure$", "catalyst_figure"),
     (r"^eco_compare_run_.+$", "eco_compare_run"),
     (r"^eco_ego_.+$", "eco_ego"),
+    (r"^optimum_refine/.+$", "optimum_refine"),
     (r"^trajectory_figure_bin\d+_.+$", "trajectory_figure"),
     (r"^(\w+)$", r"\1"),  # every other rule: benchmark named after the rule
 ]
@@ -65,10 +69,10 @@ def per_rule(df: pd.DataFrame) -> pd.DataFrame:
 
 
 def profile_block(table: pd.DataFrame, headroom: float = 1.5, runtime_factor: float = 3.0,
-                  min_runtime_min: int = 5) -> str:
+                  min_runtime_min: int = 5, overhead_mb: float = 400.0) -> str:
     lines = ["set-resources:"]
     for rule, r in table.sort_index().iterrows():
-        mem = int(math.ceil(r.max_rss_mb * headroom / 100.0) * 100)
+        mem = int(math.ceil((r.max_rss_mb * headroom + overhead_mb) / 100.0) * 100)
         rt = max(min_runtime_min, int(math.ceil(r.wall_s_max * runtime_factor / 60.0)))
         lines.append(f"  {rule}: {{mem_mb: {mem}, runtime: {rt}}}   # measured peak {r.max_rss_mb:.0f} MB, "
                      f"longest {r.wall_s_max:.0f} s")
@@ -81,6 +85,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--profile", action="store_true", help="print a set-resources block")
     ap.add_argument("--headroom", type=float, default=1.5)
     ap.add_argument("--runtime-factor", type=float, default=3.0)
+    ap.add_argument("--overhead-mb", type=float, default=400.0,
+                    help="added to each memory request: the Snakemake job-step process (default 400)")
     a = ap.parse_args(argv)
     try:
         table = per_rule(collect(a.results))
@@ -88,7 +94,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: {err}", file=sys.stderr)
         return 2
     if a.profile:
-        print(profile_block(table, a.headroom, a.runtime_factor), end="")
+        print(profile_block(table, a.headroom, a.runtime_factor, overhead_mb=a.overhead_mb), end="")
     else:
         print(table.to_string(float_format=lambda x: f"{x:.1f}"))
         print(f"\npeak RSS of any job: {table.max_rss_mb.max():.0f} MB")
