@@ -40,7 +40,8 @@ mkdir -p "$WORK/munge" && chmod 700 "$WORK/munge"
 chmod 400 "$WORK/munge/munge.key"
 SOCK=$WORK/munge/munge.socket
 munged -F --force --key-file="$WORK/munge/munge.key" --socket="$SOCK" \
-  --pid-file="$WORK/munge/munged.pid" --log-file="$WORK/munge/munged.log" --seed-file="$WORK/munge/seed" &
+  --pid-file="$WORK/munge/munged.pid" --log-file="$WORK/munge/munged.log" --seed-file="$WORK/munge/seed" \
+  >"$WORK/munge/munged.out" 2>&1 &   # -F logs every credential check to stderr: keep it out of the summary
 PIDS+=($!)
 for _ in $(seq 50); do [ -S "$SOCK" ] && break; sleep 0.2; done
 
