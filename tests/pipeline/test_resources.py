@@ -13,7 +13,7 @@ from pathlib import Path
 
 import yaml
 
-from iptm.pipeline.resources import rule_of
+from iptm.pipeline.resources import requests_table, rule_of
 
 ROOT = Path(__file__).resolve().parents[2]
 RULE_FILES = [ROOT / "Snakefile", *sorted((ROOT / "workflow" / "rules").glob("*.smk"))]
@@ -67,3 +67,13 @@ def test_slurm_profile_requests_name_rules_with_benchmarks():
             f"rule {rule}: a benchmark, no request in the SLURM profile and no runtime/mem_mb of its own")
     for group_rule in prof.get("groups", {}):
         assert group_rule in rules
+
+
+def test_readme_requests_table_is_the_profiles():
+    prof = yaml.safe_load((ROOT / "workflow" / "profiles" / "slurm" / "config.yaml").read_text())
+    text = (ROOT / "README.md").read_text()
+    m = re.search(r"<!-- BEGIN slurm_requests[^\n]*-->\n(.*?)\n<!-- END slurm_requests -->", text, re.S)
+    assert m, "README: no slurm_requests block"
+    assert m.group(1) == requests_table(prof["set-resources"]), (
+        "README's SLURM requests differ from workflow/profiles/slurm/config.yaml; the table is\n"
+        + requests_table(prof["set-resources"]))

@@ -8,9 +8,10 @@ file name (``runs/<run_id>.tsv`` -> run, ``eco_ego_bin7.tsv`` -> eco_ego, ...) b
 below, which follow the rule files. The profile block requests ``headroom`` x the measured peak
 memory plus ``overhead_mb`` (rounded up to 100 MB) and ``runtime_factor`` x the longest wall time
 (whole minutes, at least ``min_runtime_min``): requests follow measurements, not guesses. The
-overhead is the Snakemake process that runs the job inside its SLURM allocation (the executor
-plugin's job step: about 320 MB RSS measured on the one-node test cluster), which a benchmark
-file does not count but a cluster that enforces memory (cgroups) does.
+overhead is Snakemake inside the job's SLURM allocation, which a benchmark file does not count
+but a cluster that enforces memory (cgroups) does: the batch script runs one Snakemake process
+and that one runs the job under srun in a second (each about 320 MB RSS, measured on the one-node
+test cluster of tests/cluster/run_slurm.sh).
 """
 from __future__ import annotations
 
@@ -69,7 +70,7 @@ def per_rule(df: pd.DataFrame) -> pd.DataFrame:
 
 
 def profile_block(table: pd.DataFrame, headroom: float = 1.5, runtime_factor: float = 3.0,
-                  min_runtime_min: int = 5, overhead_mb: float = 400.0) -> str:
+                  min_runtime_min: int = 5, overhead_mb: float = 700.0) -> str:
     lines = ["set-resources:"]
     for rule, r in table.sort_index().iterrows():
         mem = int(math.ceil((r.max_rss_mb * headroom + overhead_mb) / 100.0) * 100)
@@ -79,14 +80,27 @@ def profile_block(table: pd.DataFrame, headroom: float = 1.5, runtime_factor: fl
     return "\n".join(lines) + "\n"
 
 
+def requests_table(set_resources: dict[str, dict[str, int]]) -> str:
+    """A profile's set-resources as a markdown table, the rules with equal requests on one row
+    (longest runtime first): the README's per-rule requests, checked against the profile by
+    tests/pipeline/test_resources.py."""
+    by: dict[tuple[int, int], list[str]] = {}
+    for rule, r in set_resources.items():
+        by.setdefault((int(r["runtime"]), int(r["mem_mb"])), []).append(rule)
+    lines = ["| runtime (min) | mem_mb | rules |", "|---|---|---|"]
+    for (rt, mem), rules in sorted(by.items(), key=lambda kv: (-kv[0][0], -kv[0][1])):
+        lines.append(f"| {rt} | {mem} | {', '.join(f'`{x}`' for x in sorted(rules))} |")
+    return "\n".join(lines)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("results", type=Path)
     ap.add_argument("--profile", action="store_true", help="print a set-resources block")
     ap.add_argument("--headroom", type=float, default=1.5)
     ap.add_argument("--runtime-factor", type=float, default=3.0)
-    ap.add_argument("--overhead-mb", type=float, default=400.0,
-                    help="added to each memory request: the Snakemake job-step process (default 400)")
+    ap.add_argument("--overhead-mb", type=float, default=700.0,
+                    help="added to each memory request: the two Snakemake processes in a SLURM job (default 700)")
     a = ap.parse_args(argv)
     try:
         table = per_rule(collect(a.results))
