@@ -124,7 +124,10 @@ def test_kill9_then_unlock_and_rerun_incomplete_equals_uninterrupted(checkout, r
         (kres / "tables" / t).unlink()
     stale = kres / "ego" / "bin8" / ".trip_normal.parquet.x1y2z3.tmp"  # left by an earlier kill
     stale.write_bytes(b"PAR1 half")
-    cmd = [str(SNAKEMAKE), "-j1", *TARGETS, "--config", "results_dir=results_kill",
+    # the tables compared below, not `all`: the figures and report pages after them would rerun
+    # for nothing this test checks (they read the same tables and runs)
+    target = "results_kill/tables/verdicts.csv"
+    cmd = [str(SNAKEMAKE), "-j1", target, "--config", "results_dir=results_kill",
            "overrides=[" + ",".join(f'"{o}"' for o in OVERRIDES) + "]"]
     log = (checkout / "kill_run.log").open("w")
     # an empty NLP cache: the MPC runs use the interpreted NLP (the same closed loop, bitwise), so an
@@ -155,7 +158,7 @@ def test_kill9_then_unlock_and_rerun_incomplete_equals_uninterrupted(checkout, r
     # the README's procedure: release the lock, then redo the half-finished jobs
     stale.write_bytes(b"PAR1 half")
     smk(checkout, "--unlock", res="results_kill")
-    smk(checkout, *TARGETS, "--rerun-incomplete", res="results_kill")
+    smk(checkout, target, "--rerun-incomplete", res="results_kill")
     assert not stale.exists() and not list(kres.rglob(".*.tmp"))
     for t, skip in (("summary.csv", TIMING_COLUMNS), ("claims.csv", ()), ("verdicts.csv", ())):
         _equal_frames(pd.read_csv(kres / "tables" / t), pd.read_csv(res / "tables" / t), skip)
@@ -171,13 +174,15 @@ def test_corrupted_parquet_named_and_rebuilt_by_the_documented_command(checkout,
     bad = cres / "runs" / "bin7-normal-rule" / "trajectory.parquet"
     data = bad.read_bytes()
     bad.write_bytes(data[: len(data) // 2])  # truncated, as by a full disk or a bad copy
-    out = smk(checkout, *TARGETS, res="results_corrupt", check=False, jobs="-j1")
+    # the figure that reads the run (not `all`: what follows it would rerun for nothing checked here)
+    target = "results_corrupt/figures/trajectories_bin7_scenarioI.png"
+    out = smk(checkout, target, res="results_corrupt", check=False, jobs="-j1")
     text = out.stdout + out.stderr + "".join(p.read_text() for p in (cres / "logs").glob("trajectory_figure_*.log"))
     assert out.returncode != 0
     assert f"cannot read parquet '{bad.relative_to(checkout)}'" in text or f"cannot read parquet '{bad}'" in text
     # README: delete the file and run again
     bad.unlink()
-    smk(checkout, *TARGETS, res="results_corrupt")
+    smk(checkout, target, res="results_corrupt")
     _equal_frames(pd.read_parquet(bad), pd.read_parquet(res / "runs" / "bin7-normal-rule" / "trajectory.parquet"))
 
 
