@@ -8,7 +8,7 @@ import pandas as pd
 from iptm.config import validate_group
 from iptm.io import atomic_write_text, read_parquet
 from iptm.optimum.convergence import grid_errors
-from iptm.optimum.gap import cumulative_difference, gap_table, loss_windows
+from iptm.run.gap import cumulative_difference, gap_table, loss_windows
 from iptm.pipeline.script import mock_snakemake, setup_logging
 from iptm.report import optimum_figures as fg
 from iptm.report.style import save

@@ -1,6 +1,6 @@
 """Rule spread_table: every paper MPC case's closed-loop fuel over solvers and initialisations."""
 from iptm.io import atomic_write_text
-from iptm.optimum.gap import spread_table
+from iptm.run.gap import spread_table
 from iptm.pipeline.script import mock_snakemake, setup_logging
 
 if "snakemake" not in globals():  # run on its own: python workflow/scripts/optimum_spread.py [--help]

@@ -6,7 +6,7 @@ simulated on the plant. Per level: the grid, the value function at t = 0 (V_0, t
 of fuel + penalties) and the policy's value (the same objective of the trajectory the policy
 drives) side by side with their gap, the optimum fuel (raw and SOC-corrected), CPU and peak memory.
 The default's grid error on raw fuel is its change under the refinement, in percent; the gap
-table (iptm.optimum.gap) reads it as the margin within which a run may lie below the DP.
+table (iptm.run.gap) reads it as the margin within which a run may lie below the DP.
 """
 from __future__ import annotations
 

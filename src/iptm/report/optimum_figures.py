@@ -1,4 +1,4 @@
-"""Figures of the gap to the DP optimum (rule optimum_gap; the gaps: iptm.optimum.gap)."""
+"""Figures of the gap to the DP optimum (rule optimum_gap; the gaps: iptm.run.gap)."""
 from __future__ import annotations
 
 import matplotlib.pyplot as plt

@@ -5,7 +5,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from iptm.optimum.gap import cumulative_difference, gap_table, loss_windows, spread_table
+from iptm.run.gap import cumulative_difference, gap_table, loss_windows, spread_table
 
 
 def _write(tmp_path, rid, **kw):

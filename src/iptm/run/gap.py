@@ -126,7 +126,7 @@ def spread_table(base_files: Iterable[str | Path], variant_files: Iterable[str |
         vals = {base_variant: s}
         for vid, vs in var.items():
             spec = parse_run_id(vid)
-            if vid == f"{rid}-{spec.tag}":
+            if spec.tag is not None and vid == f"{rid}-{spec.tag}":
                 vals[spec.tag] = vs
         row: dict[str, Any] = {"run_id": rid, "n_variants": len(vals)}
         for col in ("fuel_g", "fuel_corr_g"):
