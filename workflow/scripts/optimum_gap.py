@@ -12,6 +12,7 @@ from iptm.run.gap import cumulative_difference, gap_table, loss_windows
 from iptm.pipeline.script import mock_snakemake, setup_logging
 from iptm.report import optimum_figures as fg
 from iptm.report.style import save
+from iptm.run.spec import parse_run_id
 
 if "snakemake" not in globals():  # run on its own: python workflow/scripts/optimum_gap.py [--help]
     snakemake = mock_snakemake("optimum_gap")
@@ -45,9 +46,10 @@ for rid, t in sorted(traj.items()):
 atomic_write_text(gap.to_csv(index=False, float_format="%.4f"), out.csv)
 curves, windows, rows = {}, {}, []
 for rid, t in sorted(traj.items()):
-    if "-mpc-exact-" not in rid:
-        continue
-    trip, drive = rid.split("-")[:2]
+    spec = parse_run_id(rid)
+    if spec.controller != "mpc" or spec.preview != "exact" or spec.tag:
+        continue  # as gap_table: the DP optimum is the untagged trip's (a conditions sweep's runs have tags)
+    trip, drive = spec.trip, spec.drive
     dp_id = f"{trip}-{drive}-dp"
     curves[rid] = cumulative_difference(veh, t, traj[dp_id], summ[dp_id]["eta_engine_mean"])
     windows[rid] = loss_windows(curves[rid])
