@@ -41,6 +41,7 @@ from iptm.sim.params import Conditions, Constraints, PlantSettings
 from iptm.sim.plant import Command, PlantState
 from iptm.vehicle import models as m
 from iptm.vehicle.params import VehicleParams
+from iptm.sim.metrics import solve_stats
 
 log = logging.getLogger(__name__)
 
@@ -419,8 +420,8 @@ class MPCPlugin:
         assert ctl is not None, "reset(run) first"
         st = ctl.stats
         it = np.asarray(st.iterations, float)
-        out = _solve_stats(st.solve_ms)
-        out.update({k.replace("solve_ms", "solve_cpu_ms"): v for k, v in _solve_stats(st.solve_cpu_ms).items()})
+        out = solve_stats(st.solve_ms)
+        out.update({k.replace("solve_ms", "solve_cpu_ms"): v for k, v in solve_stats(st.solve_cpu_ms).items()})
         out.update({"fallbacks": int(st.fallbacks),
                     "fallback_kinds": dict(sorted(st.fallback_kinds.items())),
                     "infeasible_solves": int(st.infeasible),
@@ -437,11 +438,3 @@ class MPCPlugin:
                     "load1_mean": float(np.mean(st.load1)) if st.load1 else None,
                     "load1_max": float(np.max(st.load1)) if st.load1 else None})
         return out
-
-
-def _solve_stats(ms: list[float]) -> dict[str, float | None]:
-    if not ms:
-        return {"solve_ms_median": None, "solve_ms_p95": None, "solve_ms_max": None}
-    a = np.asarray(ms, float)
-    return {"solve_ms_median": float(np.median(a)), "solve_ms_p95": float(np.percentile(a, 95)),
-            "solve_ms_max": float(a.max())}

@@ -16,7 +16,6 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any, Mapping
 
-import numpy as np
 import pandas as pd
 import yaml
 
@@ -28,6 +27,7 @@ from iptm.run.config import DP_GROUPS
 from iptm.run.spec import RunSpec
 from iptm.sim.plant import SimResult, simulate
 from iptm.vehicle import models as m
+from iptm.sim.metrics import solve_stats
 
 log = logging.getLogger(__name__)
 
@@ -45,14 +45,6 @@ class RunResult:
     trajectory: pd.DataFrame
     summary: dict[str, Any]
     config: dict[str, Any]
-
-
-def _solve_stats(ms: list[float]) -> dict[str, float | None]:
-    if not ms:
-        return {"solve_ms_median": None, "solve_ms_p95": None, "solve_ms_max": None}
-    a = np.asarray(ms, float)
-    return {"solve_ms_median": float(np.median(a)), "solve_ms_p95": float(np.percentile(a, 95)),
-            "solve_ms_max": float(a.max())}
 
 
 def _class_dt2(spec: RunSpec, entry: ControllerEntry, ctl: Controller, cfg: Mapping[str, Any]) -> int:
@@ -120,8 +112,8 @@ def execute_run(spec: RunSpec, cfg: Mapping[str, Any], trace: pd.DataFrame,
     # cpu_s: this process's CPU time (a contended machine inflates wall_s, not cpu_s)
     summary.update({"run_id": spec.run_id, "wall_s": wall, "cpu_s": cpu, **asdict(spec), **extra_stats})
     # a controller without solves reports none (the tables' columns); its own stats follow
-    base: dict[str, Any] = {**_solve_stats([]),
-                            **{k.replace("solve_ms", "solve_cpu_ms"): v for k, v in _solve_stats([]).items()},
+    base: dict[str, Any] = {**solve_stats([]),
+                            **{k.replace("solve_ms", "solve_cpu_ms"): v for k, v in solve_stats([]).items()},
                             "fallbacks": 0, "infeasible_solves": 0}
     stats = dict(ctl.stats()) if ctl is not None else {}
     summary.update(stats if set(base) <= set(stats) else {**base, **stats})

@@ -155,3 +155,13 @@ def summarize(p: VehicleParams, traj: pd.DataFrame, conditions: Conditions, c: C
         "violations": violations(traj, conditions, c, dt, shortfall_w),
         "plant_overrides": dict(sorted((overrides or {}).items())),
     }
+
+
+def solve_stats(ms: list[float]) -> dict[str, float | None]:
+    """Median, 95th percentile and maximum of per-step solve times (ms); None for a run without
+    solves (the same summary keys for every controller)."""
+    if not ms:
+        return {"solve_ms_median": None, "solve_ms_p95": None, "solve_ms_max": None}
+    a = np.asarray(ms, float)
+    return {"solve_ms_median": float(np.median(a)), "solve_ms_p95": float(np.percentile(a, 95)),
+            "solve_ms_max": float(a.max())}
