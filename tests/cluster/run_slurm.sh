@@ -28,6 +28,7 @@ cleanup() {
   return 0
 }
 trap cleanup EXIT
+trap 'exit 130' INT TERM HUP   # a signal runs the EXIT trap too, so the link and daemons go
 
 if ! command -v slurmctld >/dev/null || ! command -v munged >/dev/null; then
   apt-get update -qq
@@ -79,6 +80,15 @@ EOF
 export SLURM_CONF=$WORK/slurm.conf
 # srun inside a batch job does not see SLURM_CONF: it reads the default path, so link ours there
 # for the test's duration (never replacing a real cluster's configuration)
+# a link left by an earlier run of this script that died uncleanly (SIGKILL, a closed session):
+# its controller is gone, and every Snakemake start would wait 9 s on scontrol; remove it
+if [ -L "$ETC_CONF" ]; then
+  old_pid=$(cat "$(dirname "$(readlink "$ETC_CONF")")/slurmctld.pid" 2>/dev/null || true)
+  if [ -z "$old_pid" ] || ! kill -0 "$old_pid" 2>/dev/null; then
+    echo "removing stale $ETC_CONF -> $(readlink "$ETC_CONF") (its slurmctld is not running)"
+    rm -f "$ETC_CONF"
+  fi
+fi
 if [ -e "$ETC_CONF" ] && [ "$(readlink -f "$ETC_CONF")" != "$SLURM_CONF" ]; then
   echo "$ETC_CONF exists (a real SLURM installation?): not touching it"; exit 1
 fi
