@@ -25,7 +25,6 @@ from typing import Any, Literal, Mapping, Sequence
 import numpy as np
 import pandas as pd
 from pydantic import Field, model_validator
-from scipy import stats as sps
 
 from iptm.config.schema import Strict, validate_group
 from iptm.pipeline.sweep import case_run, condition_tags, horizons, sweep_trips
@@ -88,6 +87,9 @@ def mean_ci(x: Sequence[float], level: float = 0.95, method: str = "t", n_resamp
         return mean, float("nan"), float("nan"), float("nan")
     sd = float(a.std(ddof=1))
     if method == "t":
+        # scipy.stats here, not at the top: this module holds the stats group's schema, which
+        # every Snakemake start imports to validate the config, and scipy.stats costs it ~1 s
+        from scipy import stats as sps
         half = float(sps.t.ppf(0.5 + level / 2, n - 1)) * sd / np.sqrt(n)
         return mean, sd, mean - half, mean + half
     if method == "bootstrap":

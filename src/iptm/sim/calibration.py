@@ -26,7 +26,6 @@ from typing import Any, Callable, Literal
 import numpy as np
 import pandas as pd
 from pydantic import Field, model_validator
-from scipy.integrate import solve_ivp
 
 from iptm.config.schema import Strict
 from iptm.sim.cycles import load_cycle
@@ -275,6 +274,9 @@ def soak(p: VehicleParams, t_cl_c: float, t_cat_c: float, t_amb_c: float, durati
     if duration_s <= 0:
         return pd.DataFrame({"t_s": [0.0], "t_cl_c": [t_cl_c], "t_cat_c": [t_cat_c]})
     ts = np.linspace(0.0, duration_s, n_out)
+    # imported here, not at the top: this module holds the calibration group's schema, which every
+    # Snakemake start imports to validate the config, and scipy.integrate costs it ~1 s
+    from scipy.integrate import solve_ivp
     sol = solve_ivp(rhs, (0.0, duration_s), [t_cl_c, t_cat_c], t_eval=ts, rtol=1e-8, atol=1e-8)
     return pd.DataFrame({"t_s": ts, "t_cl_c": sol.y[0], "t_cat_c": sol.y[1]})
 
