@@ -1,5 +1,5 @@
 # Plant calibration (src/iptm/sim/calibration.py runs the procedures and scores the targets;
-# src/iptm/sim/calibrate.py fits the plant's cold-engine and thermal parameters to them). One
+# src/iptm/control/calibrate.py fits the plant's cold-engine and thermal parameters to them). One
 # vehicle, one data set: the 2016 Toyota Prius (conf/vehicle/prius_2016.yaml) and its rows of the EPA
 # test car list. Never the corridor or the paper's savings.
 ftp:                        # FTP-75, 4 bags as a hybrid is tested (SAE J1711): UDDS (bags 1-2) from a
@@ -65,7 +65,7 @@ public:
     eff: [0.10, 0.26, 0.33, 0.355, 0.37, 0.38, 0.38, 0.35, 0.34, 0.33, 0.32]
   bsfc_points_kw: [5.0, 10.0, 20.0, 30.0, 50.0]   # powers at which the OOL's BSFC is compared
 # Targets: composites within 5 %, bag ratios within 0.08, coolant at or above 40 C 1.5 mi
-# into the cold start at 20 F (-6.7 C). role: fit (in the objective of iptm.sim.calibrate), held_out (predicted,
+# into the cold start at 20 F (-6.7 C). role: fit (in the objective of iptm.control.calibrate), held_out (predicted,
 # never fitted: shows the fit predicts what it was not fitted to), check (the fitted cold-engine and
 # thermal parameters do not act on a hot test: these test the warm plant, unfitted).
 targets:
@@ -76,7 +76,7 @@ targets:
   hwfet_mpg: {role: check, kind: rel, tol: 0.05}
   us06_mpg: {role: check, kind: rel, tol: 0.05}
   warmup_t_cl_c: {role: fit, kind: min, tol: 5.0}   # tol: scale of the shortfall in the fit (K)
-# The fit (python -m iptm.sim.calibrate): maximum a posteriori with Gaussian priors on the vehicle
+# The fit (python -m iptm.control.calibrate): maximum a posteriori with Gaussian priors on the vehicle
 # keys below (each prior is the cited value, sigma its plausible spread), bounded least squares in
 # sigma units from the vehicle file's current values. The fitted values are written to
 # conf/vehicle/prius_2016.yaml, the table to conf/calibration/fit_prius_2016.csv.
@@ -104,7 +104,7 @@ fit:
 known_misses:
   warmup_t_cl_c: >-
     The coolant is at 39.7 C 1.5 mi into the 20 F FTP's cold start, 0.33 K short of the owners' ~40 C.
-    The fit (python -m iptm.sim.calibrate --write, objective 0.1105) scores the shortfall at its
+    The fit (python -m iptm.control.calibrate --write, objective 0.1105) scores the shortfall at its
     5 K scale, 0.004 of the objective, and trades it against the priors: from the round-3 values
     on the same baseline (41.2 C, first line of the fit's log) it lowered the friction exponent
     0.265 -> 0.243 and the enrichment 0.00096 -> 0.00048 /K, which cuts the cold engine's fuel and

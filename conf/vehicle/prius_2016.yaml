@@ -3,7 +3,7 @@
 # plant is calibrated on (conf/calibration/default.yaml: MY2016 PRIUS, test vehicles 16-ZV1H /
 # 16-ZV2H / 16-ZV3H, target coefficients 18.272 lbf, 0.29545 lbf/mph, 0.013793 lbf/mph^2), engine,
 # motor and battery that car's. The paper's catalyst parameters (Eq. 6) are the paper's vehicle's
-# and stay as printed. Keys marked "fitted" are written by `python -m iptm.sim.calibrate --write`
+# and stay as printed. Keys marked "fitted" are written by `python -m iptm.control.calibrate --write`
 # (the block at the end records how); the other values are cited where they stand.
 mass_kg: 1530.9             # EPA test car list MY2016 PRIUS: equivalent test weight 3375 lb
 road_load:                  # F = f0 + f1 v + f2 v^2 [N], v in m/s; grade 0
@@ -146,8 +146,8 @@ catalyst:                   # Eq. 6, Appendix parameters (omega rad/s, tau N m, 
                             # catalyst 200 K below ambient; it fades linearly to 0 over the last 50 K
                             # above ambient, so the catalyst cools to ambient and never below; above
                             # T_amb + 50 K Eq. 6 as printed
-# --- calibration fit (written by iptm.sim.calibrate) ---
-# command: python -m iptm.sim.calibrate --write
+# --- calibration fit (written by iptm.control.calibrate) ---
+# command: python -m iptm.control.calibrate --write
 # date: 2026-12-17 07:35 UTC
 # method: maximum a posteriori, Gaussian priors (conf/calibration fit), bounded least squares,
 #   35 evaluations; objective 0.1105 at the rounded values

@@ -141,7 +141,7 @@ def test_known_misses_name_targets(ccfg):
 
 
 def test_fitted_model_reproduces_its_fit_table(calibrated):
-    """conf/calibration/fit_prius_2016.csv (written by `python -m iptm.sim.calibrate --write`) is
+    """conf/calibration/fit_prius_2016.csv (written by `python -m iptm.control.calibrate --write`) is
     what the committed vehicle and baseline give: every target's value and residual as reported,
     and the committed fitted parameters are the table's."""
     table, _ = calibrated

@@ -1,6 +1,6 @@
 # Plant calibration against public data: the 2016 Prius plant and the rule-based baseline on the
 # EPA procedures of its test data (4-bag FTP at 75 F and 20 F, HWFET, US06, the 20 F warm-up), every
-# target ours vs public with its residual. The fit itself is `python -m iptm.sim.calibrate --write`
+# target ours vs public with its residual. The fit itself is `python -m iptm.control.calibrate --write`
 # (conf/calibration, README); this rule reports the committed parameters.
 
 

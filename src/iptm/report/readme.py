@@ -119,7 +119,7 @@ def optimum_convergence(conv: pd.DataFrame) -> str:
 
 def plant_calibration(table: pd.DataFrame) -> str:
     """The calibration's targets: ours against the public value, residual and verdict (the table
-    `iptm.sim.calibrate` prints and fits on)."""
+    `iptm.control.calibrate` prints and fits on)."""
     from iptm.sim.calibration import markdown_table
 
     t = table.copy()                       # as read back from the CSV: empty cells are NaN, flags text

@@ -3,7 +3,7 @@ pipeline's and the fit's: the rule-based baseline, ``functools.partial(RuleBased
 baseline)``), runs the EPA procedures of the chosen vehicle's data set (``conf/calibration``), and
 every target is tabulated
 ours vs public with its residual. The parameters are fitted to these targets by
-:mod:`iptm.sim.calibrate`; this module only runs the procedures and scores them.
+:mod:`iptm.control.calibrate`; this module only runs the procedures and scores them.
 
 - FTP-75, hybrid form (SAE J1711, 40 CFR 600.114-08 4-bag): UDDS bags 1-2 from a cold soak at the
   test temperature, a 10-minute soak (engine and accessories off; the coolant and catalyst cool by
@@ -144,7 +144,7 @@ class FitParameter(Strict):
 
 
 class FitConfig(Strict):
-    """Settings of iptm.sim.calibrate (its docstring describes the method)."""
+    """Settings of iptm.control.calibrate (its docstring describes the method)."""
     parameter_list: list[FitParameter] = Field(min_length=1)
     max_evaluations: int = Field(ge=1, le=5000)
     diff_step: float = Field(gt=0, le=2)       # forward-difference step, in prior sigmas

@@ -8,7 +8,7 @@ import yaml
 
 from iptm.config import validate_group
 from iptm.control.tune_baseline import write_values
-from iptm.sim import calibrate as cb
+from iptm.control import calibrate as cb
 from iptm.sim.calibration import public_targets
 
 

@@ -1,8 +1,11 @@
 """Fit the plant's cold-engine and thermal parameters to the public test data of its vehicle.
 
-    python -m iptm.sim.calibrate                 # print the search, the fit and every target's residual
-    python -m iptm.sim.calibrate --write         # ... and write the fit to conf/vehicle/ and conf/calibration/
-    python -m iptm.sim.calibrate vehicle.mass_kg=1600   # Hydra overrides of the composed config
+    python -m iptm.control.calibrate             # print the search, the fit and every target's residual
+    python -m iptm.control.calibrate --write     # ... and write the fit to conf/vehicle/ and conf/calibration/
+    python -m iptm.control.calibrate vehicle.mass_kg=1600   # Hydra overrides of the composed config
+
+On the controllers' floor, beside :mod:`iptm.control.tune_baseline`: the fit drives the plant
+(:mod:`iptm.sim.calibration`, which takes the driver as an argument) with the rule-based baseline.
 
 Method (every number in conf/calibration/default.yaml, ``fit`` and ``targets``):
 
@@ -53,7 +56,7 @@ from iptm.sim.calibration import (TARGETS, CalibrationConfig, calibration_table,
 from iptm.vehicle.params import VehicleParams
 
 CONF = Path(__file__).resolve().parents[3] / "conf"
-FIT_BLOCK = ("# --- calibration fit (written by iptm.sim.calibrate) ---", "# --- end of calibration fit ---")
+FIT_BLOCK = ("# --- calibration fit (written by iptm.control.calibrate) ---", "# --- end of calibration fit ---")
 
 
 def vehicle_choice(overrides: list[str]) -> str:
@@ -260,7 +263,7 @@ def main(argv: list[str] | None = None) -> int:
     if a.write:
         name = vehicle_choice(a.overrides)
         vfile = CONF / "vehicle" / f"{name}.yaml"
-        cmd = "python -m iptm.sim.calibrate --write" + "".join(f" {o}" for o in a.overrides)
+        cmd = "python -m iptm.control.calibrate --write" + "".join(f" {o}" for o in a.overrides)
         header = [f"command: {cmd}", f"date: {dt.datetime.now(dt.timezone.utc):%Y-%m-%d %H:%M} UTC",
                   "method: maximum a posteriori, Gaussian priors (conf/calibration fit), bounded least squares,",
                   f"  {len(fitter.evaluations)} evaluations; objective {obj:.4f} at the rounded values",
