@@ -29,8 +29,8 @@ from snakemake.utils import validate
 
 from iptm.io import clean_stale_tmp
 from iptm.pipeline import workflow as wf
-from iptm.pipeline.sweep import expand as expand_runs
-from iptm.pipeline.sweep import sweep_trips
+from iptm.run.sweep import expand as expand_runs
+from iptm.run.sweep import sweep_trips
 from iptm.traffic.ego import representative
 from iptm.report.paper_figures import scenario_runs
 

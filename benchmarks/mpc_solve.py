@@ -34,7 +34,7 @@ import pandas as pd
 from iptm.config import load_config, validate_group
 from iptm.control.gap import trajectory_gap_pct
 from iptm.io import atomic_write_parquet, atomic_write_text, read_parquet
-from iptm.pipeline.sweep import expand
+from iptm.run.sweep import expand
 from iptm.run.config import run_config
 from iptm.run.execute import execute_run
 from iptm.run.spec import RunSpec

@@ -31,7 +31,7 @@ from pathlib import Path
 import pandas as pd
 
 from iptm.config import load_config
-from iptm.pipeline.sweep import expand
+from iptm.run.sweep import expand
 from iptm.run.spec import parse_run_id
 
 SERIAL = ("traffic_network", "traffic_simulate", "traffic_bins", "traffic_egos")

@@ -1,5 +1,5 @@
 # Reproduction bands (SPEC section 11) and regression tolerances, checked by the `check` rule
-# (iptm.pipeline.check) on results/tables/summary.csv and claims.csv.
+# (iptm.report.check) on results/tables/summary.csv and claims.csv.
 #
 # (a) claims: the paper's value and the band ours must fall in. A miss fails the check unless the
 #     claim is listed under known_misses with its analysis; known misses stay visible in
@@ -56,14 +56,14 @@ claims:
     description: "T_cat model validation (Table 1)"
     paper: "MAE 14.9 / 14.1 / 17.1 / 5.6 C; normalized 3.6 / 3.1 / 3.9 / 1.2 %"
 
-# Fuel basis of the claims (iptm.pipeline.tables): a pair of runs is compared on raw fuel when
+# Fuel basis of the claims (iptm.report.tables): a pair of runs is compared on raw fuel when
 # both end within +-raw_fuel_soc_end_rel of their SOC_init (the paper compares raw fuel of
 # charge-sustaining runs, SPEC section 6: +-1 %), otherwise on SOC-corrected fuel; claims.csv
 # gives the other basis beside and says in `basis` which one was used.
 scoring:
   raw_fuel_soc_end_rel: 0.01
 
-# Charge-sustaining check (iptm.pipeline.check): every run of these controllers must end within
+# Charge-sustaining check (iptm.report.check): every run of these controllers must end within
 # +-soc_end_rel of its SOC_init (SPEC section 6 and R11: +-1 %), or `snakemake check` fails.
 charge_sustaining:
   soc_end_rel: 0.01

@@ -20,10 +20,10 @@ FLOORS: list[tuple[str, ...]] = [
     ("vehicle",),                      # vehicle parameters and models
     ("sim", "forecast"),               # the plant, the preview and the traffic forecast
     ("traffic", "control", "optimum"),  # SUMO corridor; the controllers; the DP and whole-trip NLP
-    ("run",),                          # a run: its identity, its config, the closed loop it drives
+    ("run",),                          # a run: its identity, its config, the closed loop it drives; a sweep's runs
     ("eco",),                          # eco-driving on the traffic simulation
-    ("report", "catalyst_id"),         # figures and pages; the catalyst-model identification
-    ("pipeline",),                     # sweep, tables, checks, the workflow's helpers
+    ("report", "catalyst_id"),         # result tables, checks, figures, pages; the catalyst-model identification
+    ("pipeline",),                     # savings statistics, the regression reference, the workflow's helpers
 ]
 FLOOR = {pkg: i for i, pkgs in enumerate(FLOORS) for pkg in pkgs}
 

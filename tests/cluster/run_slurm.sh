@@ -144,7 +144,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from iptm.pipeline.tables import TIMING_COLUMNS
+from iptm.report.tables import TIMING_COLUMNS
 
 # columns and rows that measure the machine (solve and wall times, the R12 solve-time claim)
 SKIP = {*TIMING_COLUMNS, "sim_wall_s", "plan_wall_s"}

@@ -4,10 +4,10 @@ import pytest
 import yaml
 
 from iptm.config import ConfigError, load_config
-from iptm.pipeline.check import run_checks
-from iptm.pipeline.sweep import expand
+from iptm.report.check import run_checks
+from iptm.run.sweep import expand
 from iptm.run.spec import parse_run_id
-from iptm.pipeline.tables import SUMMARY_COLUMNS, claims_table, summary_row
+from iptm.report.tables import SUMMARY_COLUMNS, claims_table, summary_row
 
 TOL = yaml.safe_load(open("conf/tolerances.yaml"))
 

@@ -8,7 +8,7 @@ import shutil
 import pandas as pd
 import pytest
 
-from iptm.pipeline.tables import CLAIM_COLUMNS, SUMMARY_COLUMNS
+from iptm.report.tables import CLAIM_COLUMNS, SUMMARY_COLUMNS
 from iptm.sim.plant import TRAJECTORY_COLUMNS
 
 from pipeline_helpers import OVERRIDES, REFERENCE, smk

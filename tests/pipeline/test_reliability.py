@@ -18,7 +18,7 @@ import pandas as pd
 import pytest
 from pipeline_helpers import OVERRIDES, REFERENCE, RESULTS, SNAKEMAKE, planned_jobs, smk
 
-from iptm.pipeline.tables import TIMING_COLUMNS
+from iptm.report.tables import TIMING_COLUMNS
 
 pytestmark = pytest.mark.slow
 TARGETS = ("all",)  # not `check`: the small config misses the R2 paper band (tolerances.yaml)

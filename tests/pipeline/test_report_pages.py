@@ -13,7 +13,7 @@ import yaml
 
 from iptm.config import load_config
 from iptm.pipeline.stats import savings_stats, trip_savings
-from iptm.pipeline.tables import SUMMARY_COLUMNS, claims_table, summary_row
+from iptm.report.tables import SUMMARY_COLUMNS, claims_table, summary_row
 from iptm.pipeline.workflow import CAPTIONS_DIR
 from iptm.report.contents import ENTRIES, ContentsError, caption_file, entry, labels
 from iptm.report.figure_index import figure_readme

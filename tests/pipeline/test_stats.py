@@ -10,12 +10,12 @@ import yaml
 from scipy.stats import percentileofscore
 
 from iptm.config import ConfigError, load_config
-from iptm.pipeline.check import run_checks
+from iptm.report.check import run_checks
 from iptm.pipeline.stats import mean_ci, savings_stats, trip_savings
-from iptm.pipeline.sweep import expand
+from iptm.run.sweep import expand
 from iptm.run.config import conditions_for
 from iptm.run.spec import parse_run_id
-from iptm.pipeline.tables import SUMMARY_COLUMNS, claims_table, summary_row
+from iptm.report.tables import SUMMARY_COLUMNS, claims_table, summary_row
 from iptm.sim.params import Conditions, Constraints
 from iptm.sim.metrics import violations
 from iptm.traffic.ego import choose_energy_egos, midrank_percentile
@@ -230,7 +230,7 @@ def test_optimum_only_on_the_representative_egos_where_asked():
     (normal, eco) = 20 trips; `sweep.optimum=all` gives every ego's 100; the paper sweep's single
     ego per bin is its representative either way."""
     from iptm.pipeline.workflow import optimum_trips
-    from iptm.pipeline.sweep import sweep_trips
+    from iptm.run.sweep import sweep_trips
     from iptm.traffic.ego import representative
 
     def trips(over):

@@ -54,7 +54,7 @@ def test_plug_in_run_ids_round_trip_and_need_their_entry(example_cfg):
 
 
 def test_sweep_controllers_run_in_every_case(example_cfg):
-    from iptm.pipeline.sweep import expand
+    from iptm.run.sweep import expand
     runs = expand(example_cfg)
     mine = sorted(r.run_id for r in runs if r.controller == "soc_hold")
     assert mine == ["bin7-eco-soc_hold", "bin7-normal-soc_hold", "bin8-eco-soc_hold", "bin8-normal-soc_hold"]

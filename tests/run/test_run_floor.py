@@ -97,7 +97,7 @@ def test_execute_run_takes_exactly_the_runs_config(conditions_cfg):
 def test_sweep_horizons_are_the_mpcs():
     cfg = load_config()
     assert [b["h_r"] for b in cfg["sweep"]["runs"]] == [[5], [20]]
-    from iptm.pipeline.sweep import horizons
+    from iptm.run.sweep import horizons
     assert horizons(cfg) == [5, 20]
     with pytest.raises(ConfigError, match=r"sweep.runs\[1\].h_r = \[20, 121\]: horizons \[121\] outside the "
                                           r"MPC's limits; allowed: 1 <= h_r <= 120 \(as mpc.h_r\)"):

@@ -1,6 +1,6 @@
 # Tables, claims, tolerance check and the paper's result figures (issue 6).
 
-from iptm.pipeline.sweep import horizons
+from iptm.run.sweep import horizons
 
 TOLERANCES = "conf/tolerances.yaml"  # relative to the workflow: a moved checkout reruns nothing
 REFERENCE = f"tests/reference/summary_{CFG['traffic']['name']}_{CFG['sweep']['name']}.csv"

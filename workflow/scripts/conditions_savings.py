@@ -4,8 +4,8 @@ import pandas as pd
 from iptm.io import atomic_write_text
 from iptm.pipeline.script import mock_snakemake, setup_logging
 from iptm.pipeline.stats import conditions_table, trip_savings
-from iptm.pipeline.sweep import horizons
-from iptm.pipeline.tables import raw_fuel_soc_tol
+from iptm.run.sweep import horizons
+from iptm.report.tables import raw_fuel_soc_tol
 from iptm.report.stats_figures import conditions_figure
 from iptm.report.style import save
 

@@ -5,7 +5,7 @@ import pandas as pd
 import yaml
 
 from iptm.io import atomic_write_text
-from iptm.pipeline.check import run_checks
+from iptm.report.check import run_checks
 from iptm.pipeline.script import mock_snakemake, setup_logging
 from iptm.report.readme import readme_checks
 

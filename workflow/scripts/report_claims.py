@@ -6,7 +6,7 @@ import yaml
 
 from iptm.io import atomic_write_text
 from iptm.pipeline.script import mock_snakemake, setup_logging
-from iptm.pipeline.tables import claims_table
+from iptm.report.tables import claims_table
 
 if "snakemake" not in globals():  # run on its own: python workflow/scripts/report_claims.py [--help]
     snakemake = mock_snakemake("claims_table")

@@ -4,7 +4,7 @@ from pathlib import Path
 import pandas as pd
 
 from iptm.pipeline.script import mock_snakemake, setup_logging
-from iptm.pipeline.tables import raw_fuel_soc_tol
+from iptm.report.tables import raw_fuel_soc_tol
 from iptm.report import paper_figures as pf
 from iptm.report.style import save
 

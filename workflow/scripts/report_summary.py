@@ -1,7 +1,7 @@
 """Rule summary_table: results/tables/summary.csv, one row per run."""
 from iptm.io import atomic_write_text
 from iptm.pipeline.script import mock_snakemake, setup_logging
-from iptm.pipeline.tables import summary_table
+from iptm.report.tables import summary_table
 
 if "snakemake" not in globals():  # run on its own: python workflow/scripts/report_summary.py [--help]
     snakemake = mock_snakemake("summary_table")

@@ -4,7 +4,7 @@ import pandas as pd
 from iptm.io import atomic_write_text
 from iptm.pipeline.script import mock_snakemake, setup_logging
 from iptm.pipeline.stats import savings_stats, trip_savings
-from iptm.pipeline.tables import raw_fuel_soc_tol
+from iptm.report.tables import raw_fuel_soc_tol
 from iptm.report.stats_figures import savings_ci_figure
 from iptm.report.style import save
 

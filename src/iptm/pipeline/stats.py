@@ -28,9 +28,9 @@ from pydantic import Field, model_validator
 from scipy import stats as sps
 
 from iptm.config.schema import Strict, validate_group
-from iptm.pipeline.sweep import case_run, condition_tags, horizons, sweep_trips
+from iptm.run.sweep import case_run, condition_tags, horizons, sweep_trips
 from iptm.run.config import conditions_for
-from iptm.pipeline.tables import BASIS_COLUMN, fuel_basis
+from iptm.report.tables import BASIS_COLUMN, fuel_basis
 
 TRIP_COLUMNS = ["saving", "case", "ref", "h_r", "tag", "bin", "trip", "saving_pct", "basis"]
 STATS_COLUMNS = ["saving", "h_r", "scope", "n", "mean_pct", "std_pct", "ci_lo_pct", "ci_hi_pct",

@@ -12,8 +12,8 @@ from typing import Mapping, Sequence
 import numpy as np
 import pandas as pd
 
-from iptm.pipeline.sweep import case_run
-from iptm.pipeline.tables import BASIS_COLUMN, CORR, RAW, fuel_basis
+from iptm.run.sweep import case_run
+from iptm.report.tables import BASIS_COLUMN, CORR, RAW, fuel_basis
 from iptm.report.style import plt
 
 SCENARIOS = {"I": ["A", "B", "C"], "II": ["I", "II", "III", "IV"]}

@@ -33,7 +33,7 @@ from typing import Any, Mapping
 
 import pandas as pd
 
-from iptm.pipeline.check import check_claims
+from iptm.report.check import check_claims
 
 BEGIN = "<!-- BEGIN GENERATED {name}: `python -m iptm.report.readme write` copies it from {src}; do not edit -->"
 END = "<!-- END GENERATED {name} -->"
@@ -201,8 +201,8 @@ def compare(readme: str, generated: str, rel: float, abs_: float) -> list[str]:
 
 
 def readme_checks(readme: str, generated: str, tolerances: Mapping[str, Any]) -> pd.DataFrame:
-    """Verdict rows (iptm.pipeline.check's columns) of the README check: one per README block."""
-    from iptm.pipeline.check import VERDICT_COLUMNS
+    """Verdict rows (iptm.report.check's columns) of the README check: one per README block."""
+    from iptm.report.check import VERDICT_COLUMNS
 
     tol = tolerances.get("readme_numbers") or {}
     rel, abs_ = float(tol.get("rel", 0.0)), float(tol.get("abs", 0.0))

@@ -17,7 +17,7 @@ from typing import Any, Callable, Iterable, Mapping
 import numpy as np
 import pandas as pd
 
-from iptm.pipeline.sweep import case_run, horizons, sweep_trips, trip_bin
+from iptm.run.sweep import case_run, horizons, sweep_trips, trip_bin
 from iptm.run.spec import parse_run_id
 
 SUMMARY_COLUMNS = ["run_id", "bin", "drive", "controller", "preview", "h_r", "fuel_g", "fuel_corr_g",
