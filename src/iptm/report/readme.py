@@ -33,7 +33,7 @@ from typing import Any, Mapping
 
 import pandas as pd
 
-from iptm.pipeline.check import check_claims
+from iptm.report.check import check_claims
 
 BEGIN = "<!-- BEGIN GENERATED {name}: `python -m iptm.report.readme write` copies it from {src}; do not edit -->"
 END = "<!-- END GENERATED {name} -->"
@@ -119,7 +119,7 @@ def optimum_convergence(conv: pd.DataFrame) -> str:
 
 def plant_calibration(table: pd.DataFrame) -> str:
     """The calibration's targets: ours against the public value, residual and verdict (the table
-    `iptm.sim.calibrate` prints and fits on)."""
+    `iptm.control.calibrate` prints and fits on)."""
     from iptm.sim.calibration import markdown_table
 
     t = table.copy()                       # as read back from the CSV: empty cells are NaN, flags text
@@ -201,8 +201,8 @@ def compare(readme: str, generated: str, rel: float, abs_: float) -> list[str]:
 
 
 def readme_checks(readme: str, generated: str, tolerances: Mapping[str, Any]) -> pd.DataFrame:
-    """Verdict rows (iptm.pipeline.check's columns) of the README check: one per README block."""
-    from iptm.pipeline.check import VERDICT_COLUMNS
+    """Verdict rows (iptm.report.check's columns) of the README check: one per README block."""
+    from iptm.report.check import VERDICT_COLUMNS
 
     tol = tolerances.get("readme_numbers") or {}
     rel, abs_ = float(tol.get("rel", 0.0)), float(tol.get("abs", 0.0))
