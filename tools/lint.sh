@@ -14,5 +14,7 @@ if [ -n "$other" ]; then
   printf '%s\n' "$other" >&2
   exit 1
 fi
-printf '%s\n' "$out" | grep -q '^Lints for' || { printf '%s\n' "$out"; echo "snakemake --lint did not run" >&2; exit 1; }
+# a here-string, not `printf | grep -q`: grep -q exits at its first match, printf then dies of
+# SIGPIPE on a long output, and pipefail would report a clean lint as "did not run"
+grep -q '^Lints for' <<<"$out" || { printf '%s\n' "$out"; echo "snakemake --lint did not run" >&2; exit 1; }
 echo "lint: ruff, mypy and snakemake --lint clean (conda-env lint filtered)"
