@@ -30,9 +30,8 @@ from snakemake.utils import validate
 from iptm.io import clean_stale_tmp
 from iptm.pipeline import workflow as wf
 from iptm.run.sweep import expand as expand_runs
-from iptm.run.sweep import sweep_trips
+from iptm.run.sweep import scenario_runs, sweep_trips
 from iptm.traffic.ego import representative
-from iptm.report.paper_figures import scenario_runs
 
 wf.check_snakemake_keys(config)  # a typo (results_dri=) names the allowed keys
 validate(config, "workflow/schemas/config.schema.yaml")

@@ -7,17 +7,14 @@
 """
 from __future__ import annotations
 
-from typing import Mapping, Sequence
+from typing import Sequence
 
 import numpy as np
 import pandas as pd
 
-from iptm.run.sweep import case_run
+from iptm.run.sweep import SCENARIOS, case_run
 from iptm.report.tables import BASIS_COLUMN, CORR, RAW, fuel_basis
 from iptm.report.style import plt
-
-SCENARIOS = {"I": ["A", "B", "C"], "II": ["I", "II", "III", "IV"]}
-
 
 def _tick(b) -> str:
     """Axis label of an ego trip: a bin number (its single ego) or a trip label (bin7_q50)."""
@@ -120,13 +117,3 @@ def horizon_bars(summary: pd.DataFrame, cfg, bins: Sequence[int], horizons: Sequ
     fig.suptitle("Short-range horizon: exact (III) vs estimated (IV) long-range preview")
     fig.tight_layout()
     return fig
-
-
-def scenario_runs(cfg, scenario: str, b: int, h_r: int = 5) -> Mapping[str, str]:
-    """label -> run_id of a scenario's cases for one bin (Case I = A is drawn once)."""
-    out = {}
-    for case in SCENARIOS[scenario]:
-        rid = case_run(cfg, case, b, h_r).run_id
-        if rid not in out.values():
-            out[cfg["case"]["cases"][case]["label"]] = rid
-    return out

@@ -106,3 +106,17 @@ def case_run(cfg: Mapping[str, Any], case: str, trip: int | str, h_r: int,
     ``bin<b>``), horizon and condition tag."""
     label = ego_label(int(trip)) if isinstance(trip, Integral) else str(trip)
     return _run(validate_group("case", cfg["case"]).cases[case], label, h_r, tag)
+
+
+# the paper's two scenarios (Figs. 8-11): the cases each one compares, in the paper's order
+SCENARIOS = {"I": ["A", "B", "C"], "II": ["I", "II", "III", "IV"]}
+
+
+def scenario_runs(cfg: Mapping[str, Any], scenario: str, b: int, h_r: int = 5) -> dict[str, str]:
+    """label -> run_id of a scenario's cases for one bin (Case I = A is drawn once)."""
+    out: dict[str, str] = {}
+    for case in SCENARIOS[scenario]:
+        rid = case_run(cfg, case, b, h_r).run_id
+        if rid not in out.values():
+            out[cfg["case"]["cases"][case]["label"]] = rid
+    return out
