@@ -133,3 +133,64 @@ def test_default_end_gain_saturates_at_the_window():
 def test_default_equivalence_factor_by_hand(vehicle):
     # best OOL BSFC 216 g/kWh -> eta = 3.6e6 / (0.216 * 43e6) = 0.3876; / 0.9 path
     assert default_equivalence_factor(vehicle) == pytest.approx(1 / (3.6e6 / (216e-3 * 43.0e6) * 0.9), rel=1e-12)
+
+
+def _approach_run(v_cruise, offset, overrides=()):
+    """A hand-made trip: 10 s accelerating to ``v_cruise``, then cruising, 700 m in all (no
+    final stop: the corridor trips end at speed), started ``offset`` x SOC_0 off target."""
+    cfg = load_config(["ecms.heat_value_scale=0", *overrides])
+    s = PlantSetup.from_config(cfg)
+    v = np.concatenate([np.linspace(0.0, v_cruise, 10), np.full(int(700 / v_cruise), v_cruise)])
+    soc_ref = s.conditions.soc0
+    start = s.conditions.model_copy(update={"soc0": soc_ref * (1 + offset)})
+    ctl = ECMSController(validate_group("ecms", cfg["ecms"]), s.vehicle, s.plant, s.constraints, soc_ref,
+                         start.t_amb_c, start.heating, float(np.sum(0.5 * (v[1:] + v[:-1]))))
+    res = simulate(s.vehicle, v, start, s.constraints, ctl, s.plant)
+    return res.summary["soc_end"] / soc_ref - 1, s.constraints.soc_end_rel_tol
+
+
+@pytest.mark.parametrize("v_cruise,offset", [(8.0, -0.004), (8.0, 0.004), (12.0, 0.004), (20.0, -0.004)])
+def test_terminal_approach_ends_in_the_window_on_a_hand_made_trip(v_cruise, offset):
+    """Started 0.4 % of SOC_0 off target, outside the +-0.3 % window, on a trip inside the terminal
+    approach (its last 500 m) almost from the start: SOC_end in the window. Each candidate's SOC
+    change is priced at s of its mid-point SOC, so the stiff end gain stops the charge or
+    discharge where s(SOC_next) meets the engine's marginal cost, within (s_max - s0) / kp_end of
+    the target. The heat value is off so that only the SOC decides."""
+    rel, tol = _approach_run(v_cruise, offset)
+    assert abs(rel) <= tol
+
+
+def test_step_start_pricing_jumps_across_the_window():
+    """Why the mid-point: priced at the step's start, s sits at a bound whenever the SOC is off by
+    more than (s_max - s0) / kp_end, and one step at full charge (0.5 % of SOC_0 at 20 m/s) jumps
+    across the window (this trip ends at +0.55 %)."""
+    rel, tol = _approach_run(20.0, -0.004, ["ecms.price_at_midpoint=false"])
+    assert rel > tol
+
+
+def test_step_factors_are_the_feedback_at_the_mid_point():
+    ctl, s, _ = _controller(["ecms.ki_per_s=0"])
+    soc0 = s.conditions.soc0
+    s_now = ctl.equivalence_factor(soc0 - 0.01, 1.0, 0.0)
+    f = ctl.step_factors(soc0 - 0.01, np.array([soc0 - 0.01, soc0 - 0.008, soc0 + 0.5]))
+    assert f[0] == pytest.approx(s_now)
+    assert f[1] == pytest.approx(s_now - ctl.prm.kp * 0.001)
+    assert f[2] == ctl.prm.s_min                          # clipped to the bounds
+
+
+def test_engine_heat_price_is_cheaper_than_idle_and_zero_when_warm(setup):
+    """Forcing the engine on at a thermal floor (at rest, the paper's winter) costs the A-ECMS less
+    per degree at its best engine-on candidate than an idle does: that candidate charges the pack
+    at an efficient load, its fuel mostly buys pack energy worth s0; it is still a cost (> 0).
+    Above the need bands a degree is worth nothing, whichever price."""
+    from iptm.control.ecms import engine_heat_cost_g_per_c
+    p, c, plant, cond = setup.vehicle, setup.constraints, setup.plant, setup.conditions
+    idle = idle_heat_cost_g_per_c(p, plant, cond.t_amb_c, cond.heating, c.t_cl_min_c, c.t_cat_min_c, 0.6)
+    eng = engine_heat_cost_g_per_c(p, plant, cond.t_amb_c, cond.heating, c.t_cl_min_c, c.t_cat_min_c, 0.6,
+                                   default_equivalence_factor(p), 500.0)
+    assert 0 < eng[0] < idle[0] and 0 < eng[1] < idle[1]
+    ctl, _, _ = _controller(["ecms.heat_price=engine"])
+    assert ctl.heat_value == pytest.approx(eng)
+    warm = (c.t_cl_min_c + ctl.prm.t_cl_need_c + 0.1, c.t_cat_min_c + ctl.prm.t_cat_need_c + 0.1)
+    assert ctl.heat_weights(*warm) == (0.0, 0.0)
+    assert all(w > 0 for w in ctl.heat_weights(c.t_cl_min_c + 1, c.t_cat_min_c + 1))

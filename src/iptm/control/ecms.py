@@ -22,13 +22,23 @@ from :func:`iptm.sim.plant.resolve_arrays`).
   at the engine's best efficiency through the electric path. Over the last ``end_approach_m`` of
   the trip the proportional gain rises linearly to ``kp_end`` and the integral freezes, so that
   the trip ends in the common terminal window (``constraints.soc_end_rel_tol``): by default the
-  gain that saturates s at ``s_max`` when the SOC error is the window itself.
+  gain that saturates s at ``s_max`` when the SOC error is the window itself. Each candidate's
+  SOC change is priced at s of the mid-point between the SOC and its next SOC
+  (``price_at_midpoint``: the feedback law integrated over the step), so that the stiff end gain
+  stops a charge or discharge where s(SOC_next) meets the engine's marginal cost instead of
+  jumping across the window in one step.
 - **Heat** (thermal awareness): while the coolant is less than ``t_cl_need_c`` above its floor
   (or the catalyst less than ``t_cat_need_c`` above its light-off floor) a degree of it is worth
-  c = ``heat_value_scale`` x (the fuel an idling engine burns to raise it by one degree, from the
-  plant's own step at the floor), ramping linearly from 0 at the top of the band to c at the
-  floor. Engine operation that charges the pack at an efficient load then also pays in heat,
-  instead of a forced zero-load idle. Over the terminal approach the heat value fades to zero.
+  c = ``heat_value_scale`` x the heat price, ramping linearly from 0 at the top of the band to c
+  at the floor. The price (``heat_price``) is what a degree costs when the floor forces the engine
+  on: ``engine``, the equivalent fuel (fuel + s0 pack energy) of the cheapest engine-on candidate
+  at rest at the floor per degree it adds (:func:`engine_heat_cost_g_per_c`: that candidate
+  charges the pack at an efficient load), or ``idle``, the fuel an idling engine burns per degree
+  (:func:`idle_heat_cost_g_per_c`; at the paper's -7 C 21x the engine price for the coolant, 7x
+  for the catalyst; priced so, the A-ECMS runs the engine for heat and over-charges the pack on
+  the winter UDDS at 7 of the 9 gains ``tune_ecms`` tried, conf/ecms). Engine operation that
+  charges the pack at an efficient load then also pays in heat, instead of a forced zero-load
+  idle. Over the terminal approach the heat value fades to zero.
 - **Limits** (the MPC's: ``constraints`` tightened by ``mpc.backoff``, soft with the exact
   penalties of ``mpc.penalties``): a candidate's next state outside the SOC box or below the
   coolant floor (once reached) or the catalyst floor (once lit) adds its penalty to J. Not the
@@ -38,7 +48,7 @@ from :func:`iptm.sim.plant.resolve_arrays`).
 """
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 from pydantic import Field
@@ -73,7 +83,10 @@ class ECMSParams(Strict):
     # from kp); None: the gain that takes s to its bound s_max at an SOC error of the common window
     t_cl_need_c: float = Field(ge=0)     # coolant heat is worth fuel within this band above its floor
     t_cat_need_c: float = Field(ge=0)    # catalyst heat likewise above its light-off floor
-    heat_value_scale: float = Field(ge=0, le=10)  # x the idle engine's fuel per degree (1: physical)
+    heat_value_scale: float = Field(ge=0, le=10)  # x the heat price per degree (1: physical)
+    heat_price: Literal["idle", "engine"]   # what a degree costs: an idling engine's fuel, or
+    # the equivalent fuel of the cheapest forced engine operation (engine_heat_cost_g_per_c)
+    price_at_midpoint: bool   # price each candidate's SOC change at s of its mid-point SOC
     limits: ECMSLimits
 
 
@@ -101,6 +114,35 @@ def idle_heat_cost_g_per_c(p: VehicleParams, plant: PlantSettings, t_amb_c: floa
     return (g / d_cl if d_cl > 0 else float("inf")), (g / d_cat if d_cat > 0 else float("inf"))
 
 
+def engine_heat_cost_g_per_c(p: VehicleParams, plant: PlantSettings, t_amb_c: float, heating: bool,
+                             t_cl_c: float, t_cat_c: float, soc: float, s: float,
+                             p_eng_step_w: float) -> tuple[float, float]:
+    """Equivalent fuel (g) per degree of coolant and of catalyst that forcing the engine on costs,
+    at rest, at the given state: the cheapest engine-on candidate of the A-ECMS's own step
+    (fuel + s P_chem dt / LHV, engine powers from idle in ``p_eng_step_w`` steps up to what the
+    pack can absorb) against the engine off, divided by the degrees that candidate adds to each
+    state over the step. When a thermal floor forces the engine on, the A-ECMS runs it at that
+    point (it charges the pack at an efficient load), not at idle; this is what a degree then
+    costs. Returns (coolant g/C, catalyst g/C); inf where that candidate does not heat the state,
+    0 where running is not dearer than the engine off."""
+    p_aux = float(m.aux_power_w(p, heating))
+    top = min(p.engine.p_max_w, p_aux + p.battery.p_chg_max_w)
+    n = int(np.ceil(top / p_eng_step_w))
+    pe = np.concatenate([[0.0], np.linspace(0.0, top, n + 1)])
+    on = np.concatenate([[False], np.ones(n + 1, bool)])
+    r = resolve_arrays(p, plant, pe, on, 0.0, p_aux, soc)
+    omega, tau, fuel = engine_outputs(p, r["p_eng_w"], r["engine_on"], t_cl_c)
+    (_, cl, cat), _ = advance(p, plant, soc, t_cl_c, t_cat_c, r["p_eng_w"], r["p_bat_w"], r["engine_on"],
+                              fuel, omega, tau, 0.0, t_amb_c, heating)
+    p_chem = m.open_circuit_voltage_v(p, soc) * m.battery_current_a(p, soc, r["p_bat_w"])
+    j = fuel * plant.dt_s + s * p_chem * plant.dt_s / p.engine.lhv_j_per_kg * 1e3
+    j = np.where(np.isfinite(j), j, np.inf)
+    i = 1 + int(np.argmin(j[1:]))
+    dj = max(float(j[i] - j[0]), 0.0)
+    d_cl, d_cat = float(cl[i] - cl[0]), float(cat[i] - cat[0])
+    return (dj / d_cl if d_cl > 0 else float("inf")), (dj / d_cat if d_cat > 0 else float("inf"))
+
+
 class ECMSController:
     """Plant controller (``command(k, state) -> Command``)."""
 
@@ -121,11 +163,17 @@ class ECMSController:
             raise ValueError(f"ecms: s0={self.s0:.3f} outside [s_min, s_max] = [{params.s_min}, {params.s_max}]")
         self.kp_end = params.kp_end if params.kp_end is not None else \
             (params.s_max - self.s0) / (constraints.soc_end_rel_tol * self.soc_ref)
-        c_cl, c_cat = idle_heat_cost_g_per_c(vehicle, plant, t_amb_c, heating, constraints.t_cl_min_c,
-                                             constraints.t_cat_min_c, soc_target)
+        if params.heat_price == "idle":
+            c_cl, c_cat = idle_heat_cost_g_per_c(vehicle, plant, t_amb_c, heating, constraints.t_cl_min_c,
+                                                 constraints.t_cat_min_c, soc_target)
+        else:
+            c_cl, c_cat = engine_heat_cost_g_per_c(vehicle, plant, t_amb_c, heating, constraints.t_cl_min_c,
+                                                   constraints.t_cat_min_c, soc_target, self.s0,
+                                                   params.p_eng_step_w)
         self.heat_value = (params.heat_value_scale * c_cl if np.isfinite(c_cl) else 0.0,
                            params.heat_value_scale * c_cat if np.isfinite(c_cat) else 0.0)
         self._integral = 0.0
+        self._s_raw, self._kp_now = self.s0, params.kp
         self._cl_latched = self._cat_latched = False
         self.s_trace: list[float] = []
 
@@ -162,7 +210,19 @@ class ECMSController:
         s = self.s0 + kp * err + r.ki_per_s * (self._integral + (err * dt if share == 0.0 else 0.0))
         if r.s_min < s < r.s_max and share == 0.0:   # integrate only while unsaturated (anti-windup)
             self._integral += err * dt
+        self._s_raw, self._kp_now = float(s), float(kp)
         return float(np.clip(s, r.s_min, r.s_max))
+
+    def step_factors(self, soc: float, soc_next) -> np.ndarray:
+        """The equivalence factor each candidate's SOC change is priced at: the feedback law
+        integrated over the step, i.e. s at the mid-point of SOC and the candidate's next SOC
+        (proportional part; the integral is the step's), within [s_min, s_max]. Priced at the
+        current SOC alone, a gain as stiff as ``kp_end`` makes the choice bang-bang: s at a bound
+        whenever the SOC is off target, one step at full charge or discharge (0.5 % of SOC_0 at
+        20 kW) jumps across the whole window. Call after :meth:`equivalence_factor`."""
+        r = self.prm
+        mid = 0.5 * (np.asarray(soc_next, float) - soc)
+        return np.clip(self._s_raw - self._kp_now * mid, r.s_min, r.s_max)
 
     def heat_weights(self, t_cl_c: float, t_cat_c: float, pos_m: float = 0.0) -> tuple[float, float]:
         """Fuel value (g) of one degree of coolant and of catalyst at the current temperatures.
@@ -191,7 +251,8 @@ class ECMSController:
                                   r["engine_on"], fuel, omega, tau, st.v_mps, st.t_amb_c, self.heating)
         p_chem = m.open_circuit_voltage_v(p, st.soc) * m.battery_current_a(p, st.soc, p_bat)
         w_cl, w_cat = self.heat_weights(st.t_cl_c, st.t_cat_c, st.pos_m)
-        j = (fuel * dt + s * p_chem * dt / p.engine.lhv_j_per_kg * 1e3
+        s_u = self.step_factors(st.soc, sn) if self.prm.price_at_midpoint else s
+        j = (fuel * dt + s_u * p_chem * dt / p.engine.lhv_j_per_kg * 1e3
              - w_cl * (cn - st.t_cl_c) - w_cat * (tn - st.t_cat_c))
         j = np.where(np.isfinite(j), j, np.inf)
         # the MPC's limits on the next state (floors once reached), with its back-off and penalties
