@@ -21,7 +21,9 @@ kp_end: null            # gain at the destination; null: (s_max - s0) / (soc_end
                         # s at its bound at an SOC error of the window (1740 per unit SOC here)
 t_cl_need_c: 8.0        # coolant heat has value within 8 C above the floor (constraints.t_cl_min_c)
 t_cat_need_c: 50.0      # catalyst heat within 50 C above light-off (constraints.t_cat_min_c)
-heat_value_scale: 1.0   # x the heat price below (1: the price itself)
+heat_value_scale: 1.0   # x the heat price below (1: the price itself, not tuned). At that price the
+                        # term is worth little: `tune_ecms --grid heat_value_scale=0,1` gives 1278.94
+                        # against 1279.23 g on the cycles; the MPC's floors (limits) hold the heat
 heat_price: engine      # what a degree of coolant or catalyst is worth while it is needed: idle = the
                         # fuel an idling engine burns per degree (the plant's own step); engine = the
                         # equivalent fuel (fuel + s0 x pack energy) of the cheapest forced engine
