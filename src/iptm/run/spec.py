@@ -7,7 +7,7 @@ short horizon (``bin7-eco-mpc-estimated-hr5``), the rule-based, DP and A-ECMS ru
 :mod:`iptm.control.protocol`) is named by its entry, with a preview and H_r when its entry takes a
 preview (``bin7-eco-soc_hold``, ``bin7-eco-mine-exact-hr5``); whether the catalogue has that entry
 is the config's to say (:func:`iptm.run.config.run_config`), not the id's. The optional tag is a
-condition of a conditions sweep (``cold_m7``, :attr:`iptm.pipeline.config.ConditionVariant.tag`) or,
+condition of a conditions sweep (``cold_m7``, :attr:`iptm.run.sweep_config.ConditionVariant.tag`) or,
 on an MPC run, a solver variant ``<solver><warm|cold>`` (``ipoptcold``, :func:`solver_tag`). Labels
 use letters, digits, ``_``, ``.``.
 """

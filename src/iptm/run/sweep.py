@@ -3,7 +3,7 @@
 A run is :class:`iptm.run.spec.RunSpec` (trip, drive, controller, preview, H_r, tag); a sweep's trips
 are the ego vehicles of its bins (``bin7``, or ``bin7_q30`` with several egos per bin,
 :func:`iptm.traffic.ego.ego_trips`), its tags the conditions of a conditions sweep (``warm_m20``,
-:class:`iptm.pipeline.config.ConditionVariant`; none for the conditions group itself). Its id is
+:class:`iptm.run.sweep_config.ConditionVariant`; none for the conditions group itself). Its id is
 readable and unique: ``bin7-normal-rule`` for the baseline (no preview, no horizon),
 ``bin7_q30-eco-mpc-estimated-hr5-cold_m7`` for an MPC run. The same run asked for twice (e.g. by
 Cases A and I) is built once.
