@@ -18,7 +18,8 @@ from iptm.run.config import conditions_for, controller_entry
 from iptm.run.spec import RunSpec
 from iptm.traffic.ego import EgoTrip, ego_label, ego_trips, label_bin
 
-__all__ = ["trip_bin", "expand", "plugin_runs", "case_run", "sweep_trips", "condition_tags", "horizons"]
+__all__ = ["trip_bin", "expand", "plugin_runs", "case_run", "sweep_trips", "condition_tags", "horizons",
+           "SCENARIOS", "scenario_runs"]
 
 
 def trip_bin(spec: RunSpec) -> int | None:
