@@ -100,7 +100,7 @@ class Platoon:
 
 def _v_scalar(a_max: float, delta: float, tau: float, two: float, n: int, dt: float, v: float, gap: float,
               v_lead: float, v_des: float, s0: float) -> float:
-    """Scalar form of :func:`idm_step_speed` (the platoon loop's inner call)."""
+    """Scalar form of :func:`idm_step_speed` (:func:`predict_platoon` runs the same loop inline)."""
     h = dt / n
     vd = max(v_des, 1e-6)
     for _ in range(n):
@@ -143,42 +143,66 @@ def predict_platoon(prm: IdmParams, t0_s: float, x_m: Sequence[float], v_mps: Se
     two = 2.0 * math.sqrt(a_max * b)
     it = max(1, int(dt_s / prm.stepping_s + 0.5))
     fx, fv = (front if front is not None else (math.inf, 0.0))
+    h = dt_s / it
+
+    def step(v_: float, gap: float, v_lead: float, vd_: float, s0_: float) -> float:
+        # _v_scalar(a_max, delta, tau, two, it, dt_s, v_, gap, v_lead, v_des, s0_) with vd_ =
+        # max(v_des, 1e-6): the same operations in the same order (the platoon loop's inner call)
+        for _ in range(it):
+            s = v_ * tau + v_ * (v_ - v_lead) / two
+            s = (s if s > 0.0 else 0.0) + s0_
+            if gap < 1e-6:
+                gap = 1e-6
+            acc = a_max * (1.0 - (v_ / vd_) ** delta - (s * s) / (gap * gap))
+            v_ = v_ + acc * h
+            if v_ < 0.0:
+                v_ = 0.0
+            close = (v_ - v_lead) * h
+            if close > 0.0:
+                gap -= close
+        return v_
+
+    brake = 2.0 * b
+    lo_drop = b * dt_s
+    hi_rise = a_max * dt_s
+    v_new = [0.0] * n
     for k in range(steps):
         t = t0_s + k * dt_s
-        states = [sg.state(t) for sg in sigs]      # in force over [t, t + dt)
-        v_new = [0.0] * n
+        # the signals not green over [t, t + dt), nearest first (only the next one ahead matters)
+        red_or_yellow = [(sg.pos_m, sg.stop_offset_m, st == "r") for sg in sigs
+                         for st in (sg.state(t),) if st != "g"]
         for j in range(n):
             vj = v[j]
+            xj = x[j]
+            vdj = vd[j]
+            vdm = max(vdj, 1e-6)
             if j == 0:
                 lr, lv = fx, fv
             else:
                 lr, lv = x[j - 1] - ln[j - 1], v[j - 1]
             if math.isfinite(lr):
-                vn = _v_scalar(a_max, delta, tau, two, it, dt_s, vj, lr - x[j], lv, vd[j], s0)
+                vn = step(vj, lr - xj, lv, vdm, s0)
             else:
                 vn = math.inf
             # free road (SUMO freeSpeed): IDM towards v_des, from above through its secure gap
-            if vj <= vd[j]:
-                vf = _v_scalar(a_max, delta, tau, two, it, dt_s, vj, 1e6, vd[j], vd[j], 0.0)
+            if vj <= vdj:
+                vf = step(vj, 1e6, vdj, vdm, 0.0)
             else:
                 sec = max(vj * tau + vj * vj / two, 1e-3)
-                vf = max(_v_scalar(a_max, delta, tau, two, it, dt_s, vj, sec, 0.0, vd[j], 0.0), vd[j])
+                vf = max(step(vj, sec, 0.0, vdm, 0.0), vdj)
             vn = min(vn, vf)
-            for sg, st in zip(sigs, states):
-                if st == "g":
-                    continue
-                d = sg.pos_m - x[j]
+            for pos, off, red in red_or_yellow:
+                d = pos - xj
                 if d <= 0.0:
                     continue
-                d -= sg.stop_offset_m
-                if st == "r" or d >= vj * vj / (2.0 * b):
+                d -= off
+                if red or d >= vj * vj / brake:
                     # SUMO's stopSpeed; a stop is never overrun (the position update stays short of it)
-                    vs_ = 0.0 if d < 0.01 else min(_v_scalar(a_max, delta, tau, two, it, dt_s, vj, d, 0.0, vd[j], 0.0),
-                                                   (d - 0.01) / dt_s)
+                    vs_ = 0.0 if d < 0.01 else min(step(vj, d, 0.0, vdm, 0.0), (d - 0.01) / dt_s)
                     vn = min(vn, vs_)
                 break                                  # only the next signal ahead matters
-            lo = max(vj - b * dt_s, 0.0)
-            hi = vj + a_max * dt_s
+            lo = max(vj - lo_drop, 0.0)
+            hi = vj + hi_rise
             v_new[j] = lo if vn < lo else (hi if vn > hi else vn)
         for j in range(n):
             v[j] = v_new[j]

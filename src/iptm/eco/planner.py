@@ -280,12 +280,11 @@ class SpeedPlanner:
             g = prm.follow_gap_factor
             ks = np.arange(1, self.k_lead + 1)
             xl, _ = lead.at(self.tau[ks])
-            for j, k in enumerate(ks):
-                row = r0 + j
-                a[row, :nv] = self._p[k]
-                a[row, k] += g * self.idm.tau_s
-                a[row, self.i_lead] = -1.0
-                uba[row] = xl[j] - x0 - g * self.idm.min_gap_m
+            rows = r0 + np.arange(ks.size)         # one row per grid point, elementwise as per row
+            a[rows, :nv] = self._p[ks]
+            a[rows, ks] += g * self.idm.tau_s
+            a[rows, self.i_lead] = -1.0
+            uba[rows] = xl - x0 - g * self.idm.min_gap_m
         r0 += self.k_lead
         if self.k_idm:
             vref = max(float(v0_idm if v0_idm is not None else v_max), 0.1)
@@ -297,23 +296,26 @@ class SpeedPlanner:
                 xl, vl = lead.at(self.tau)
                 val, d_v, d_s = self.interaction(v_ref, xl - x_ref, vl)
                 lin = (val, d_v, d_s, x_ref, xl)
-            for k in range(self.k_idm):
-                hk = self.h[k]
-                use = lin is not None and lin[0][k] > prm.idm_interaction_min * self.idm.accel_mps2
-                for j in range(self.n_pieces):
-                    slope = (fb[j + 1] - fb[j]) / (vb[j + 1] - vb[j])
-                    # (v_{k+1} - v_k) / h_k <= fb_j + slope (v_k - vb_j) - I(v_k, s_k)
-                    row = r0 + k * self.n_pieces + j
-                    a[row, k + 1] = 1.0 / hk
-                    a[row, k] = -1.0 / hk - slope
-                    uba[row] = fb[j] - slope * vb[j]
-                    if use:
-                        val, d_v, d_s, x_ref, _ = (q[k] for q in lin)
-                        # I ~ val + d_v (v_k - vr_k) + d_s (s_k - s_ref), s_k = xl - x0 - P_k v
-                        a[row, k] += d_v
-                        a[row, :nv] -= d_s * self._p[k]
-                        uba[row] -= val - d_v * v_ref[k] + d_s * (x_ref - x0)
-                    a[row, self.i_idm] = -1.0
+            # row (k, j), k = fine step, j = piece: (v_{k+1} - v_k) / h_k <= fb_j + slope_j (v_k - vb_j)
+            # - I(v_k, s_k); built for all rows at once, each entry by the same operations in the
+            # same order as row by row
+            kk = np.arange(self.k_idm)
+            slope = (fb[1:] - fb[:-1]) / (vb[1:] - vb[:-1])
+            rows = r0 + kk[:, None] * self.n_pieces + np.arange(self.n_pieces)[None, :]
+            hk = self.h[kk][:, None]
+            a[rows, (kk + 1)[:, None]] = 1.0 / hk
+            a[rows, kk[:, None]] = -1.0 / hk - slope[None, :]
+            uba[rows] = np.broadcast_to(fb[:-1] - slope * vb[:-1], rows.shape)
+            if lin is not None:
+                use = kk[lin[0][kk] > prm.idm_interaction_min * self.idm.accel_mps2]
+                if use.size:
+                    val, d_v, d_s, x_ref = (q[use][:, None] for q in lin[:4])
+                    ru, ku = rows[use], use[:, None]
+                    # I ~ val + d_v (v_k - vr_k) + d_s (s_k - s_ref), s_k = xl - x0 - P_k v
+                    a[ru, ku] += d_v
+                    a[ru, :nv] -= d_s[:, :, None] * self._p[use][:, None, :]
+                    uba[ru] -= val - d_v * v_ref[use][:, None] + d_s * (x_ref - x0)
+            a[rows, self.i_idm] = -1.0
         lba[:n] = prm.a_min_mps2 * self.h
         uba[:n] = prm.a_max_mps2 * self.h
         for r, (kind, s_rel, bound) in enumerate(cons):

@@ -147,11 +147,22 @@ def _green_containing(sig: SignalTiming, t: float, pass_s: float = 0.0) -> tuple
     """The green interval ``(g, e)`` a crossing at ``t`` falls in: from green onset to yellow
     onset plus ``pass_s`` (a discharging vehicle too close to stop at yellow onset still
     crosses; one that can stop does, as SUMO's drivers do); None in red and the rest of yellow."""
-    for g, e in sig.greens(t - pass_s, t, "yellow_onset"):
-        e = min(e + pass_s, g + sig.green_s + sig.yellow_s)
-        if g <= t < e:
-            return g, e
-    return None
+    # sig.greens(t - pass_s, t, "yellow_onset") scanned in place (this is the crossing loop's
+    # inner call): the same onsets, the same arithmetic, the first interval that contains t
+    if sig.green_s <= 0:
+        return None
+    t_from = t - pass_s
+    n = math.floor((t_from - sig.red_onset_s) / sig.cycle_s) - 1
+    while True:
+        g = sig.red_onset_s + n * sig.cycle_s + sig.red_s
+        if g > t:
+            return None
+        e = g + sig.green_s + 0.0
+        if e > t_from:
+            e = min(e + pass_s, g + sig.green_s + sig.yellow_s)
+            if g <= t < e:
+                return g, e
+        n += 1
 
 
 def _next_green(sig: SignalTiming, t: float) -> tuple[float, float]:
@@ -217,9 +228,11 @@ def predict_crossings(sig: SignalTiming, t_now_s: float, dist_m: Sequence[float]
     gon = np.empty(n)
     prev_c = -math.inf
     prev_rank, prev_g = 0, math.nan
+    # the loop on Python floats (the same values as the arrays' float64, faster to index)
+    a_l, w_l, st_l = a.tolist(), w.tolist(), standing.tolist()
     for j in range(n):
-        h = w[j] * h0
-        t = max(a[j], prev_c + h)
+        h = w_l[j] * h0
+        t = max(a_l[j], prev_c + h)
         ge = _green_containing(sig, t, yp)
         if ge is None:                      # reaches the line in red/after discharge: waits
             g, _ = _next_green(sig, t)
@@ -229,11 +242,11 @@ def predict_crossings(sig: SignalTiming, t_now_s: float, dist_m: Sequence[float]
                 g, _ = _next_green(sig, t)
                 t = g + ls + h
                 ge = (g, g)
-        elif standing[j] and a[j] < ge[0] + ls + h:  # standing at green onset: start-up lost time
+        elif st_l[j] and a_l[j] < ge[0] + ls + h:  # standing at green onset: start-up lost time
             t = max(t, ge[0] + ls + h)
         c[j] = t
         gon[j] = ge[0]
-        is_q = bool(standing[j] or t > a[j] + prm.delay_tol_s)
+        is_q = bool(st_l[j] or t > a_l[j] + prm.delay_tol_s)
         queued[j] = is_q
         if is_q:
             rank[j] = prev_rank + 1 if (prev_rank > 0 and prev_g == ge[0]) else 1
@@ -267,19 +280,21 @@ def queue_length_m(cr: Crossings, sig: SignalTiming, t_now_s: float, t_s: float,
     ``t_s >= t_now_s`` from the crossing prediction of one lane. At ``t_s = t_now_s`` this is the
     nowcast from the standing vehicles in the snapshot; later times use the SPM queue growth
     (vehicles reach their queue position) and the discharge wave."""
-    d = np.asarray(dist_m, dtype=float)
-    v = np.asarray(v_mps, dtype=float)
+    # on Python floats (the same values as the float64 arrays, faster to index one by one)
+    d = np.asarray(dist_m, dtype=float).tolist()
+    v = np.asarray(v_mps, dtype=float).tolist()
     L, w2 = prm.jam_spacing_m, prm.discharge_wave_mps
     best = 0.0
-    for j in np.flatnonzero(cr.queued):
-        n = int(cr.rank[j])
+    rank, green = cr.rank.tolist(), cr.green_s.tolist()
+    for j in np.flatnonzero(cr.queued).tolist():
+        n = int(rank[j])
         pos_rear = n * L
         stand_pos = (n - 1) * L       # front of the vehicle when standing
         if v[j] < prm.stop_speed_mps:
             join = t_now_s
         else:
             join = t_now_s + max(0.0, d[j] - stand_pos) / max(v[j], prm.v_min_approach_mps)
-        start = cr.green_s[j] + (n - 1) * L / w2
+        start = green[j] + (n - 1) * L / w2
         if join <= t_s < max(start, join):
             best = max(best, pos_rear)
     return best
@@ -307,6 +322,16 @@ class Snapshot:
                              f"v {v.size}, lane {ln.size}")
         return cls(t_s, ids, p, v, ln)
 
+    def rows_of(self, veh_id: str) -> list[int]:
+        """Rows of ``veh_id`` in the snapshot (none or one; an id index built once per snapshot)."""
+        index = self.__dict__.get("_rows")
+        if index is None:
+            index = {}
+            for i, vid in enumerate(self.veh_id):
+                index.setdefault(vid, []).append(i)
+            object.__setattr__(self, "_rows", index)
+        return index.get(veh_id, [])
+
 
 def intersection_windows(signals: Sequence[SignalTiming], snap: Snapshot, ego_pos_m: float,
                          ego_lane: int, t_to_s: float, prm: QueueModel,
@@ -330,7 +355,7 @@ def intersection_windows(signals: Sequence[SignalTiming], snap: Snapshot, ego_po
     ahead_sigs = ahead_sigs[:max_intersections]
     mask = snap.pos_m > ego_pos_m
     if ego_id is not None:
-        mask &= np.array([vid != ego_id for vid in snap.veh_id], dtype=bool)
+        mask[snap.rows_of(ego_id)] = False
     pos = snap.pos_m[mask]
     v = snap.v_mps[mask]
     out = []

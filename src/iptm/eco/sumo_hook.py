@@ -128,6 +128,8 @@ class EcoDrivingHook(StepHook):
         self._last_lane_req: dict[str, float] = {}
         self._weights_cache: tuple = (None, None)
         self._groups_cache: tuple = (None, None)
+        self._group_weights: dict[tuple, tuple[float, float]] = {}
+        self._bsm_vars: tuple[int, int, int, int] = ()  # type: ignore[assignment]
 
     # -- protocol ----------------------------------------------------------------------------
     def on_start(self, sim: Any, net_info: Any) -> None:
@@ -165,18 +167,32 @@ class EcoDrivingHook(StepHook):
             if ap.up_edge is not None:
                 self._approach_of_edge[ap.up_edge] = k
         self.through_share = [1.0 - fl - fr for fl, fr in turns]
+        tc = sim.constants
+        # BSM fields (lane position, speed, lane index, acceleration) of the vehicles on each route
+        # edge, collected by SUMO each step: one call per edge instead of four per vehicle
+        self._bsm_vars = (tc.VAR_LANEPOSITION, tc.VAR_SPEED, tc.VAR_LANE_INDEX, tc.VAR_ACCELERATION)
+        for e in self.edges:
+            sim.edge.subscribeContext(e, tc.CMD_GET_VEHICLE_VARIABLE, 0.0, list(self._bsm_vars))
 
     def _snapshot(self, sim: Any, t: float):
         ids, pos, v, lane, edge, acc = [], [], [], [], [], []
         rp = self.info.route_start_m
+        var = self._bsm_vars
         for e in self.edges:
+            # the BSMs of the edge's vehicles from its context subscription (the same values the
+            # getters return); a vehicle the subscription did not collect is read one by one
+            got = sim.edge.getContextSubscriptionResults(e)
             for vid in sim.edge.getLastStepVehicleIDs(e):
+                r = got.get(vid)
+                if r is None:
+                    r = {var[0]: sim.vehicle.getLanePosition(vid), var[1]: sim.vehicle.getSpeed(vid),
+                         var[2]: sim.vehicle.getLaneIndex(vid), var[3]: sim.vehicle.getAcceleration(vid)}
                 ids.append(vid)
-                pos.append(rp[e] + sim.vehicle.getLanePosition(vid))
-                v.append(sim.vehicle.getSpeed(vid))
-                lane.append(sim.vehicle.getLaneIndex(vid))
+                pos.append(rp[e] + r[var[0]])
+                v.append(r[var[1]])
+                lane.append(r[var[2]])
                 edge.append(e)
-                acc.append(sim.vehicle.getAcceleration(vid))
+                acc.append(r[var[3]])
         snap = Snapshot.build(t, ids, pos, v, lane)
         self._observe_speeds(ids, snap.v_mps, np.asarray(acc, float))
         return snap, edge
@@ -190,9 +206,10 @@ class EcoDrivingHook(StepHook):
         if not ok.any():
             return
         est = idm_desired_speed(v_mid[ok], a[ok], self.idm.accel_mps2, self.idm.delta)
-        for vid, e in zip((i for i, o in zip(ids, ok) if o), est):
-            if np.isfinite(e) and e > self._v0_evidence.get(vid, 0.0):
-                self._v0_evidence[vid] = float(e)
+        ev = self._v0_evidence
+        for i, e in zip(np.flatnonzero(ok).tolist(), est.tolist()):
+            if math.isfinite(e) and e > ev.get(ids[i], 0.0):
+                ev[ids[i]] = e
 
     def _next_signal(self, x: float) -> int | None:
         for k, s in enumerate(self.signals):
@@ -361,11 +378,13 @@ class EcoDrivingHook(StepHook):
         if not self._lead_pending:
             return
         keep = []
-        alive = set(sim.vehicle.getIDList())
+        alive: set[str] | None = None                  # read once, when a horizon falls due
         for rec in self._lead_pending:
             el = t_s - rec["t"]
             h = next((h for h in LEADER_HORIZONS if abs(el - h) < 1e-6), None)
             if h is not None:
+                if alive is None:
+                    alive = set(sim.vehicle.getIDList())
                 lid = rec["lid"]
                 p = self._pos_of(sim, lid) if lid in alive else math.nan
                 # off the ego route (turned, arrived): no truth for this horizon
@@ -386,38 +405,50 @@ class EcoDrivingHook(StepHook):
     def _lane_weights(self, snap: Snapshot, edges: list[str], k_first: int, target: int | None):
         """(queue, carry) weight arrays over the snapshot for each signal from ``k_first`` on: at
         the first, for the ego's target through lane; beyond, the mean over the through lanes."""
-        key = (snap.t_s, k_first, target)
-        if self._weights_cache[0] == key:
-            return self._weights_cache[1]
-        groups = self._snapshot_groups(snap, edges)
+        if self._weights_cache[0] is not snap:        # one cache per snapshot (the weights of a
+            self._weights_cache = (snap, {})          # snapshot never change; callers only read them)
+        cache = self._weights_cache[1]
+        key = (k_first, target)
+        if key in cache:
+            return cache[key]
+        keys, codes = self._snapshot_groups(snap, edges)
         out = []
         for k in range(k_first, min(k_first + self.pprm.max_intersections, len(self.approaches))):
-            ap = self.approaches[k]
-            n_thr = max(len(ap.through_lanes()), 1)
-            wq = np.zeros(len(snap.veh_id))
-            wc = np.zeros(len(snap.veh_id))
-            for (e, ln), idx in groups.items():
-                w = ap.weights(e, ln)
-                if not w:
-                    continue
-                if k == k_first and target is not None:
-                    q, c = w.get(target, (0.0, 0.0))
-                else:
-                    q = sum(x[0] for x in w.values()) / n_thr
-                    c = sum(x[1] for x in w.values()) / n_thr
-                wq[idx], wc[idx] = q, c
+            tgt = target if k == k_first else None
+            pairs = [self._group_weight(k, e, ln, tgt) for e, ln in keys]
+            wq = np.array([q for q, _ in pairs], dtype=float)[codes]
+            wc = np.array([c for _, c in pairs], dtype=float)[codes]
             out.append((wq, wc))
-        self._weights_cache = (key, out)
+        cache[key] = out
         return out
 
-    def _snapshot_groups(self, snap: Snapshot, edges: list[str]) -> dict[tuple[str, int], np.ndarray]:
-        """Snapshot indices by (edge, lane), once per snapshot."""
+    def _group_weight(self, k: int, edge: str, lane: int, target: int | None) -> tuple[float, float]:
+        """(queue, carry) weight at approach ``k`` of a vehicle on (``edge``, ``lane``): for the
+        through lane ``target``, or (None) the mean over the approach's through lanes; (0, 0) off
+        the approach. Constant over a run, so computed once per key."""
+        key = (k, edge, lane, target)
+        out = self._group_weights.get(key)
+        if out is None:
+            ap = self.approaches[k]
+            w = ap.weights(edge, lane)
+            if not w:
+                out = (0.0, 0.0)
+            elif target is not None:
+                out = w.get(target, (0.0, 0.0))
+            else:
+                n_thr = max(len(ap.through_lanes()), 1)
+                out = (sum(x[0] for x in w.values()) / n_thr, sum(x[1] for x in w.values()) / n_thr)
+            self._group_weights[key] = out
+        return out
+
+    def _snapshot_groups(self, snap: Snapshot, edges: list[str]) -> tuple[list[tuple[str, int]], np.ndarray]:
+        """The snapshot's (edge, lane) groups and each row's group number, once per snapshot."""
         if self._groups_cache[0] is snap:
             return self._groups_cache[1]
-        groups: dict[tuple[str, int], list[int]] = {}
-        for j, (e, ln) in enumerate(zip(edges, snap.lane)):
-            groups.setdefault((e, int(ln)), []).append(j)
-        out = {k: np.asarray(v) for k, v in groups.items()}
+        number: dict[tuple[str, int], int] = {}
+        codes = np.fromiter((number.setdefault((e, int(ln)), len(number)) for e, ln in zip(edges, snap.lane)),
+                            dtype=np.intp, count=len(edges))
+        out = (list(number), codes)
         self._groups_cache = (snap, out)
         return out
 
