@@ -184,3 +184,30 @@ def test_no_schema_value_of_follow_gap_factor_gridlocks_the_corridor(setup, norm
     if gamma == 1.0:
         assert late.max() < signals["cycle_s"]
     assert (te["travel_time_s"].to_numpy() / tn["travel_time_s"].to_numpy()).max() < 2.0
+
+
+def test_bsm_snapshot_holds_what_the_per_vehicle_getters_return(setup):
+    """The hook reads the BSMs of the route's vehicles from SUMO's edge context subscriptions:
+    every row of its snapshot equals SUMO's per-vehicle getters at that step (position along the
+    route, speed, lane index), for every vehicle SUMO lists on the route's edges."""
+    from iptm.eco.sumo_hook import EcoDrivingHook
+    from iptm.traffic.simulate import run_simulation
+
+    cfg, tc, eco, d, signals = setup
+    seen = []
+
+    class Checked(EcoDrivingHook):
+        def _snapshot(self, sim, t):
+            snap, edges = super()._snapshot(sim, t)
+            rp = self.info.route_start_m
+            listed = [vid for e in self.edges for vid in sim.edge.getLastStepVehicleIDs(e)]
+            assert list(snap.veh_id) == listed
+            for vid, p, v, ln, e in zip(snap.veh_id, snap.pos_m.tolist(), snap.v_mps.tolist(),
+                                        snap.lane.tolist(), edges):
+                assert (p, v, ln) == (rp[e] + sim.vehicle.getLanePosition(vid), sim.vehicle.getSpeed(vid),
+                                      sim.vehicle.getLaneIndex(vid)), (t, vid)
+            seen.append(len(listed))
+            return snap, edges
+
+    run_simulation(tc, d / "net", signals, hooks=[Checked(eco)])
+    assert sum(seen) > 1000

@@ -118,6 +118,11 @@ def _v_scalar(a_max: float, delta: float, tau: float, two: float, n: int, dt: fl
     return v
 
 
+# the non-green signals at time t, per signal set: the forecasts of one step, and of the next
+# steps, share most of their times (bounded: cleared when full)
+_PHASES: dict[tuple[Signal, ...], dict[float, list[tuple[float, float, bool]]]] = {}
+
+
 def predict_platoon(prm: IdmParams, t0_s: float, x_m: Sequence[float], v_mps: Sequence[float],
                     v_des_mps: Sequence[float] | float, horizon_s: float, signals: Sequence[Signal] = (),
                     lengths_m: Sequence[float] | float | None = None, dt_s: float = 1.0,
@@ -162,6 +167,9 @@ def predict_platoon(prm: IdmParams, t0_s: float, x_m: Sequence[float], v_mps: Se
                 gap -= close
         return v_
 
+    phases = _PHASES.get(tuple(sigs))
+    if phases is None or len(phases) > 100_000:
+        phases = _PHASES[tuple(sigs)] = {}
     brake = 2.0 * b
     lo_drop = b * dt_s
     hi_rise = a_max * dt_s
@@ -169,8 +177,10 @@ def predict_platoon(prm: IdmParams, t0_s: float, x_m: Sequence[float], v_mps: Se
     for k in range(steps):
         t = t0_s + k * dt_s
         # the signals not green over [t, t + dt), nearest first (only the next one ahead matters)
-        red_or_yellow = [(sg.pos_m, sg.stop_offset_m, st == "r") for sg in sigs
-                         for st in (sg.state(t),) if st != "g"]
+        red_or_yellow = phases.get(t)
+        if red_or_yellow is None:
+            red_or_yellow = phases[t] = [(sg.pos_m, sg.stop_offset_m, st == "r") for sg in sigs
+                                         for st in (sg.state(t),) if st != "g"]
         for j in range(n):
             vj = v[j]
             xj = x[j]

@@ -171,6 +171,20 @@ def earliest_stop_s(dist_m: float, v0_mps: float, v_max_mps: float, a_max_mps2: 
     return (vp_c - v0) / a_max_mps2 + cruise + vp_c / b_mps2
 
 
+def _to_dm(m: np.ndarray) -> "ca.DM | np.ndarray":
+    """A matrix for the QP call, handed over by its nonzeros only: casadi copies an ndarray
+    element by element (the planner's largest cost after the solve itself) and fills the
+    structural zeros of a sparse DM itself. The same values reach the solver, as long as no entry
+    is a negative zero (a structural zero is +0): such a matrix goes over whole."""
+    nz = m != 0
+    if np.signbit(m[~nz]).any():
+        return m
+    col, row = np.nonzero(nz.T)                     # column-major, as casadi stores them
+    colind = np.zeros(m.shape[1] + 1, dtype=np.int64)
+    np.cumsum(np.bincount(col, minlength=m.shape[1]), out=colind[1:])
+    return ca.DM(ca.Sparsity(m.shape[0], m.shape[1], colind.tolist(), row.tolist()), m.T[nz.T].tolist())
+
+
 class SpeedPlanner:
     """Builds the QP solver once (fixed shape) and plans from any state."""
 
@@ -357,7 +371,7 @@ class SpeedPlanner:
                 hess = hess.copy()
                 hess[:nv, :nv] += 2.0 * prm.w_follow * pk.T @ pk
                 g[:nv] += -2.0 * prm.w_follow * (r @ pk)
-        sol = self._qp(h=hess, g=g, a=a, lba=lba, uba=uba, lbx=lbx, ubx=ubx,
+        sol = self._qp(h=_to_dm(hess), g=g, a=_to_dm(a), lba=lba, uba=uba, lbx=lbx, ubx=ubx,
                        x0=np.concatenate([np.full(nv, v0), np.zeros(self.nx - nv)]))
         stats = self._qp.stats()
         x = np.asarray(sol["x"]).ravel()

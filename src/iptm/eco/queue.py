@@ -326,9 +326,11 @@ class Snapshot:
         """Rows of ``veh_id`` in the snapshot (none or one; an id index built once per snapshot)."""
         index = self.__dict__.get("_rows")
         if index is None:
-            index = {}
-            for i, vid in enumerate(self.veh_id):
-                index.setdefault(vid, []).append(i)
+            index = {vid: [i] for i, vid in enumerate(self.veh_id)}
+            if len(index) < len(self.veh_id):          # an id listed twice: every row of it
+                index = {}
+                for i, vid in enumerate(self.veh_id):
+                    index.setdefault(vid, []).append(i)
             object.__setattr__(self, "_rows", index)
         return index.get(veh_id, [])
 

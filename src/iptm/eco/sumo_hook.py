@@ -128,7 +128,9 @@ class EcoDrivingHook(StepHook):
         self._last_lane_req: dict[str, float] = {}
         self._weights_cache: tuple = (None, None)
         self._groups_cache: tuple = (None, None)
-        self._group_weights: dict[tuple, tuple[float, float]] = {}
+        self._group_number: dict[tuple[str, int], int] = {}
+        self._group_keys: list[tuple[str, int]] = []
+        self._weight_tables: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
         self._bsm_vars: tuple[int, int, int, int] = ()  # type: ignore[assignment]
 
     # -- protocol ----------------------------------------------------------------------------
@@ -178,21 +180,24 @@ class EcoDrivingHook(StepHook):
         ids, pos, v, lane, edge, acc = [], [], [], [], [], []
         rp = self.info.route_start_m
         var = self._bsm_vars
+        p_, v_, l_, a_ = var
         for e in self.edges:
+            vids = sim.edge.getLastStepVehicleIDs(e)
+            if not vids:
+                continue
             # the BSMs of the edge's vehicles from its context subscription (the same values the
             # getters return); a vehicle the subscription did not collect is read one by one
             got = sim.edge.getContextSubscriptionResults(e)
-            for vid in sim.edge.getLastStepVehicleIDs(e):
-                r = got.get(vid)
-                if r is None:
-                    r = {var[0]: sim.vehicle.getLanePosition(vid), var[1]: sim.vehicle.getSpeed(vid),
-                         var[2]: sim.vehicle.getLaneIndex(vid), var[3]: sim.vehicle.getAcceleration(vid)}
-                ids.append(vid)
-                pos.append(rp[e] + r[var[0]])
-                v.append(r[var[1]])
-                lane.append(r[var[2]])
-                edge.append(e)
-                acc.append(r[var[3]])
+            rs = [got.get(vid) or {p_: sim.vehicle.getLanePosition(vid), v_: sim.vehicle.getSpeed(vid),
+                                   l_: sim.vehicle.getLaneIndex(vid), a_: sim.vehicle.getAcceleration(vid)}
+                  for vid in vids]
+            base = rp[e]
+            ids.extend(vids)
+            edge.extend([e] * len(vids))
+            pos.extend([base + r[p_] for r in rs])
+            v.extend([r[v_] for r in rs])
+            lane.extend([r[l_] for r in rs])
+            acc.extend([r[a_] for r in rs])
         snap = Snapshot.build(t, ids, pos, v, lane)
         self._observe_speeds(ids, snap.v_mps, np.asarray(acc, float))
         return snap, edge
@@ -411,44 +416,52 @@ class EcoDrivingHook(StepHook):
         key = (k_first, target)
         if key in cache:
             return cache[key]
-        keys, codes = self._snapshot_groups(snap, edges)
+        codes = self._snapshot_groups(snap, edges)
         out = []
         for k in range(k_first, min(k_first + self.pprm.max_intersections, len(self.approaches))):
-            tgt = target if k == k_first else None
-            pairs = [self._group_weight(k, e, ln, tgt) for e, ln in keys]
-            wq = np.array([q for q, _ in pairs], dtype=float)[codes]
-            wc = np.array([c for _, c in pairs], dtype=float)[codes]
-            out.append((wq, wc))
+            wq, wc = self._weight_table(k, target if k == k_first else None)
+            out.append((wq[codes], wc[codes]))
         cache[key] = out
         return out
 
-    def _group_weight(self, k: int, edge: str, lane: int, target: int | None) -> tuple[float, float]:
-        """(queue, carry) weight at approach ``k`` of a vehicle on (``edge``, ``lane``): for the
-        through lane ``target``, or (None) the mean over the approach's through lanes; (0, 0) off
-        the approach. Constant over a run, so computed once per key."""
-        key = (k, edge, lane, target)
-        out = self._group_weights.get(key)
-        if out is None:
-            ap = self.approaches[k]
+    def _weight_table(self, k: int, target: int | None) -> tuple[np.ndarray, np.ndarray]:
+        """(queue, carry) weights at approach ``k`` of a vehicle in each (edge, lane) group seen so
+        far (indexed by group number): for the through lane ``target``, or (None) the mean over
+        the approach's through lanes; (0, 0) off the approach. Constant over a run: extended
+        only when new groups appear."""
+        tab = self._weight_tables.get((k, target))
+        if tab is not None and tab[0].size == len(self._group_keys):
+            return tab
+        ap = self.approaches[k]
+        pairs = []
+        for edge, lane in self._group_keys:
             w = ap.weights(edge, lane)
             if not w:
-                out = (0.0, 0.0)
+                pairs.append((0.0, 0.0))
             elif target is not None:
-                out = w.get(target, (0.0, 0.0))
+                pairs.append(w.get(target, (0.0, 0.0)))
             else:
                 n_thr = max(len(ap.through_lanes()), 1)
-                out = (sum(x[0] for x in w.values()) / n_thr, sum(x[1] for x in w.values()) / n_thr)
-            self._group_weights[key] = out
-        return out
+                pairs.append((sum(x[0] for x in w.values()) / n_thr, sum(x[1] for x in w.values()) / n_thr))
+        tab = (np.array([q for q, _ in pairs], dtype=float), np.array([c for _, c in pairs], dtype=float))
+        self._weight_tables[(k, target)] = tab
+        return tab
 
-    def _snapshot_groups(self, snap: Snapshot, edges: list[str]) -> tuple[list[tuple[str, int]], np.ndarray]:
-        """The snapshot's (edge, lane) groups and each row's group number, once per snapshot."""
+    def _snapshot_groups(self, snap: Snapshot, edges: list[str]) -> np.ndarray:
+        """Each snapshot row's (edge, lane) group number (numbers kept over the run), once per
+        snapshot."""
         if self._groups_cache[0] is snap:
             return self._groups_cache[1]
-        number: dict[tuple[str, int], int] = {}
-        codes = np.fromiter((number.setdefault((e, int(ln)), len(number)) for e, ln in zip(edges, snap.lane)),
-                            dtype=np.intp, count=len(edges))
-        out = (list(number), codes)
+        number = self._group_number
+        keys = self._group_keys
+        codes = []
+        for key in zip(edges, snap.lane.tolist()):
+            g = number.get(key)
+            if g is None:
+                g = number[key] = len(keys)
+                keys.append(key)
+            codes.append(g)
+        out = np.array(codes, dtype=np.intp)
         self._groups_cache = (snap, out)
         return out
 
