@@ -61,7 +61,26 @@ LEVERS = {
     "far stages after 40 s": ["mpc.long_grid.far_after_s=40"],
     "no hull model": ["mpc.long_stage_model=indicator"],
     "cold retry only (300 it)": ["mpc.fallback.retries=[{start: cold, max_iter: 300}]"],
+    "+ cold retry (100 it)": ["mpc.fallback.retries=[{start: last, max_iter: 40, tol: 1.0e-3}, "
+                              "{start: cold, max_iter: 100}]"],
+    "warm 40 + retry 30 it": ["mpc.solver_options.fatrop.max_iter=40",
+                              "mpc.fallback.retries=[{start: last, max_iter: 30, tol: 1.0e-3}]"],
+    "no iterative refinement": ["+mpc.solver_options.fatrop.linsol_it_ref=false"],
 }
+
+
+def _split_overrides(text: str) -> list[str]:
+    """NAME=a,b,c's overrides: split at the commas outside brackets and braces (a list value
+    such as ``mpc.fallback.retries=[{start: last, max_iter: 40}]`` stays one override)."""
+    out, depth, cur = [], 0, ""
+    for ch in text:
+        depth += (ch in "[{") - (ch in "]}")
+        if ch == "," and depth == 0:
+            out.append(cur)
+            cur = ""
+        else:
+            cur += ch
+    return [o for o in [*out, cur] if o]
 
 
 def _load(overrides):
@@ -192,7 +211,7 @@ def main() -> None:
     configs = {}
     for c in a.config or ([] if a.levers else ["old=mpc=legacy", "new="]):
         name, _, ov = c.partition("=")
-        configs[name] = [o for o in ov.split(",") if o]
+        configs[name] = _split_overrides(ov)
     if a.levers:
         configs = {"default": [], **LEVERS, **configs}
     base = _load(a.override)
