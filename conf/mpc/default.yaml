@@ -37,8 +37,10 @@ long_grid:               # long-horizon stages after the H_r short ones (see MPC
                          # docs/notes/mpc_long_horizon.md)
   far_after_s: 60        # anchor trip: beyond this many s of long horizon, stages of far_s
   far_s: 20              #   (boundaries at multiples of far_s of trip time; null: dt2_s to the end).
-                         # 20 s: worst-run median 9.2 ms vs 14.4 ms with dt2_s to the end, same exact
-                         # gaps; 30 s: 7.6 ms but one exact run +3.1 % (docs/notes/mpc_long_horizon.md)
+                         # 20 s: same exact gaps as dt2_s to the end, 9.2 vs 14.4 ms worst-run median;
+                         # 30 s: 7.6 ms but one exact run +3.1 % (docs/notes/mpc_long_horizon.md, on an
+                         # older, cheaper stage model: the same run now takes 36 ms CPU median, fresh
+                         # clone of 3fa093b, results/runs/bin8-eco-mpc-estimated-hr20/summary.json)
 compile:                 # compiled NLP cached on disk by structure hash (iptm.control.nlp_cache)
   mode: cached           # off | cached (a cache miss runs the interpreted NLP and logs it); the
                          # pipeline's mpc_compile rule compiles every structure of the sweep ahead
@@ -46,10 +48,14 @@ compile:                 # compiled NLP cached on disk by structure hash (iptm.c
   ahead_trip_s: 600      # mpc_compile builds the long-stage ladder of trips up to this long (the
                          # paper egos' trips: 359-452 s, results/tables/eco_comparison.csv)
   compiler: gcc
-  flags: ["-O2"]         # ours: about 10 s per NLP structure; no -ffast-math (results stay IEEE)
+  flags: ["-O2"]         # ours: about 10 s per NLP structure; no -ffast-math (results stay IEEE).
+                         # Code of the SX-expanded NLP instead: slower and far slower to build (one
+                         # 54-stage NLP, cold solve, 117 iterations: mapped -O2 2.1 ms per iteration;
+                         # expanded -O0/-O1/-O2/-O3 3.3/2.7/2.7/2.8 ms at 54/151/281/337 s of gcc CPU;
+                         # both bitwise equal to their interpreted NLP)
   interpreted: mapped    # without a compiled library: mapped (the compiled code's own operations:
-                         # bitwise the same run with or without the cache; 1.6x slower than
-                         # expanded) | expanded (SX, as mpc=legacy)
+                         # bitwise the same run with or without the cache; 6.9 ms per iteration on
+                         # the NLP above, 2.1x expanded's 3.3 ms, 3.3x compiled) | expanded (SX, as mpc=legacy)
 departure_solve: true    # solve the first (cold) problem before departure, not as an on-road step
                          # (a real controller solves while parked; step 0 warm-starts from it)
 capacities: ladder       # trip: n_max from the first preview, n_max/f, ...; ladder: fixed
@@ -88,12 +94,14 @@ backoff:                 # ours: constraint tightening inside the MPC (plant mar
 fallback:
   policy: shifted_plan   # shifted_plan | rule (see MPCConfig.Fallback)
   retries:               # after a failed warm-started solve, in order until one succeeds (their
-                         # time adds to the step's). Measured at the failed warm solves of the paper's
-                         # H_r 20 runs (bin 8 eco, k = 16 and 176 s): from the last iterate at tol 1e-3
-                         # 32 and 6 iterations (20 iterations: 1 of 2 solved); from the shifted previous
-                         # solution 40 iterations solved neither; cold 93 and 32 (60: 1 of 2)
+                         # time adds to the step's). From the last iterate at tol 1e-3: in the paper
+                         # sweep (fresh clone of 3fa093b) 90 of 99 such retries solved, within 40
+                         # iterations. A cold retry (100 iterations) after it ran 9 times there and
+                         # solved none (each then fell back to the shifted plan), at up to 100
+                         # iterations (~200 ms) per step: not used, so a step waits for at most
+                         # max_iter + 40 iterations (benchmarks/mpc_solve.py, bin8-eco-mpc-estimated-hr20:
+                         # max 203 -> 102 iterations, same fuel and fallbacks)
     - {start: last, max_iter: 40, tol: 1.0e-3}
-    - {start: cold, max_iter: 100}
   max_plan_age: 10
 warm_start: true         # x0, lam_x0, lam_g0 from the previous solution shifted by 1 s
 cold_iter_factor: 3.0    # the departure solve (cold, before the trip) gets 3x max_iter
