@@ -29,6 +29,7 @@ from snakemake.utils import validate
 
 from iptm.io import clean_stale_tmp
 from iptm.pipeline import workflow as wf
+from iptm.run.sweep import SweepSetup
 from iptm.run.sweep import expand as expand_runs
 from iptm.run.sweep import scenario_runs, sweep_trips
 from iptm.traffic.ego import representative
@@ -36,6 +37,7 @@ from iptm.traffic.ego import representative
 wf.check_snakemake_keys(config)  # a typo (results_dri=) names the allowed keys
 validate(config, "workflow/schemas/config.schema.yaml")
 CFG, RES, OVERRIDES = wf.snakemake_config(config, workflow.basedir)  # composed and validated once
+SWEEP = SweepSetup.from_config(CFG)  # the sweep's typed config (case, sweep, ego, ...), built once
 BASE = workflow.basedir
 script_code = lambda script: wf.code_deps(script, BASE)  # noqa: E731
 module_code = lambda *modules: wf.module_deps(*modules, workflow_dir=BASE)  # noqa: E731

@@ -34,8 +34,8 @@ import pandas as pd
 from iptm.config import load_config, validate_group
 from iptm.control.gap import trajectory_gap_pct
 from iptm.io import atomic_write_parquet, atomic_write_text, read_parquet
-from iptm.run.sweep import expand
-from iptm.run.config import run_config
+from iptm.run.sweep import SweepSetup, expand
+from iptm.run.setup import run_setup
 from iptm.run.execute import execute_run
 from iptm.run.spec import RunSpec
 from iptm.vehicle import models as m
@@ -196,7 +196,7 @@ def main() -> None:
     if a.levers:
         configs = {"default": [], **LEVERS, **configs}
     base = _load(a.override)
-    runs = [r for r in expand(base) if r.controller == "mpc"]
+    runs = [r for r in expand(SweepSetup.from_config(base)) if r.controller == "mpc"]
     if a.runs:
         runs = [r for r in runs if r.run_id in a.runs]
         if not runs:
@@ -248,7 +248,7 @@ def main() -> None:
                 traj, st = _nlp_optimum(spec, cfg, trace)
                 note = f"{st.departure_iters} iterations, {st.departure_status}"
             else:
-                r = execute_run(spec, run_config(spec, cfg), trace)
+                r = execute_run(run_setup(spec, cfg), trace)
                 traj = r.trajectory
                 note = f"median solve {r.summary['solve_cpu_ms_median']:.0f} ms CPU, fallbacks {r.summary['fallbacks']}"
             if traj is None:
@@ -264,7 +264,7 @@ def main() -> None:
         for name, ov in configs.items():
             cfg = _load([*a.override, *ov])
             load0 = os.getloadavg()[0]
-            r = execute_run(spec, run_config(spec, cfg), trace, forecast=fc, eco_plans=plans)
+            r = execute_run(run_setup(spec, cfg), trace, forecast=fc, eco_plans=plans)
             row = {"run": spec.run_id, "config": name, "load1": round(load0, 2), **_stats(r, r.summary),
                    "compile_s": compile_s.get(name)}
             for kind, traj in optimum.get((spec.trip, spec.drive), {}).items():

@@ -31,7 +31,7 @@ from pathlib import Path
 import pandas as pd
 
 from iptm.config import load_config
-from iptm.run.sweep import expand
+from iptm.run.sweep import SweepSetup, expand
 from iptm.run.spec import parse_run_id
 
 SERIAL = ("traffic_network", "traffic_simulate", "traffic_bins", "traffic_egos")
@@ -98,7 +98,7 @@ def main() -> None:
     m = pd.concat(parts, ignore_index=True)
     m.attrs["startup_cpu_s"] = float(pd.Series([p.attrs["startup_cpu_s"] for p in parts]).median())
     cfg = load_config(a.overrides)
-    runs = expand(cfg)
+    runs = expand(SweepSetup.from_config(cfg))
     counts = pd.Series([_run_class(r.run_id) for r in runs]).value_counts()
     rows = []
     for cls, n in counts.items():

@@ -115,12 +115,12 @@ def test_trajectory_reports_the_solves_long_stage_count():
     """mpc_n_long is the number of long stages of the NLP solved, not the 1 s preview's steps: on
     a 40 s trip with H_r 5, at k the long range starts at k + 5 and ends at 10 s multiples and 40 s
     (k = 0..4: 10, 20, 30, 40 -> 4; k = 5..14: 3; ...; at k >= 35 the trip ends within H_r: 0)."""
-    from iptm.run.config import run_config
+    from iptm.run.setup import run_setup
     from iptm.run.execute import execute_run
     from iptm.run.spec import RunSpec
     tr = load_cycle("udds").iloc[:41].reset_index(drop=True)
     spec = RunSpec("udds", "normal", "mpc", "exact", 5)
-    r = execute_run(spec, run_config(spec, load_config(GRID)), tr)
+    r = execute_run(run_setup(spec, load_config(GRID)), tr)
     n = r.trajectory["mpc_n_long"].iloc[:-1].to_numpy()
     by_hand = [len([e for e in range(10, 41, 10) if e > k + 5]) if k + 5 < 40 else 0 for k in range(40)]
     assert list(n) == by_hand

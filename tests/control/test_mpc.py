@@ -6,7 +6,7 @@ import yaml
 
 from iptm.config import load_config
 from iptm.forecast.preview import smoothed_forecast
-from iptm.run.config import run_config
+from iptm.run.setup import run_setup
 from iptm.run.execute import execute_run
 from iptm.run.spec import RunSpec, parse_run_id, run_id
 from iptm.sim.cycles import load_cycle
@@ -25,8 +25,8 @@ def pair(tmp_path_factory):
     cfg = load_config()
     tr = _trace(240)
     out = tmp_path_factory.mktemp("runs")
-    rule = execute_run(RULE, run_config(RULE, cfg), tr, out_dir=out / "rule")
-    mpc = execute_run(MPC5, run_config(MPC5, cfg), tr, out_dir=out / "mpc")
+    rule = execute_run(run_setup(RULE, cfg), tr, out_dir=out / "rule")
+    mpc = execute_run(run_setup(MPC5, cfg), tr, out_dir=out / "mpc")
     return cfg, rule, mpc, out
 
 
@@ -82,7 +82,7 @@ def test_infeasible_catalyst_floor_is_recorded_not_raised():
     """A T_cat floor far above what the engine can hold (Eq. 6 settles near 900 C at 30 kW and below):
     the run completes, the violation is in the summary and the solves are counted infeasible."""
     cfg = load_config(["constraints.t_cat_min_c=1100", "conditions.t_cat0_c=1100"])
-    r = execute_run(MPC5, run_config(MPC5, cfg), _trace(40))
+    r = execute_run(run_setup(MPC5, cfg), _trace(40))
     names = [v["constraint"] for v in r.summary["violations"]]
     assert "t_cat_min" in names
     assert r.summary["infeasible_solves"] > 0
@@ -91,7 +91,7 @@ def test_infeasible_catalyst_floor_is_recorded_not_raised():
 def test_solver_failures_fall_back_and_are_counted():
     cfg = load_config(["mpc.solver_options.fatrop.max_iter=1", "mpc.solver_options.ipopt.max_iter=1",
                        "mpc.fallback.retries=[]"])
-    r = execute_run(MPC5, run_config(MPC5, cfg), _trace(30))
+    r = execute_run(run_setup(MPC5, cfg), _trace(30))
     st = r.trajectory["solver_status"].iloc[:-1]
     failed = (r.trajectory["mpc_fallback"].iloc[:-1] != "none").sum()
     assert r.summary["fallbacks"] == failed > 0
@@ -107,7 +107,7 @@ def test_a_failed_warm_solve_is_retried_from_its_last_iterate():
     cold solve has no retry, and a failed one leaves nothing to warm-start from."""
     ov = ["mpc.solver_options.fatrop.max_iter=3", "mpc.cold_iter_factor=20",
           "mpc.fallback.retries=[{start: last, max_iter: 60, tol: 1e-3}]", "mpc.compile.mode=off"]
-    r = execute_run(MPC5, run_config(MPC5, load_config(ov)), _trace(30))
+    r = execute_run(run_setup(MPC5, load_config(ov)), _trace(30))
     t = r.trajectory.iloc[:-1]
     retried = t.mpc_retry > 0
     assert retried.sum() > 0 and r.summary["retries"] == retried.sum() == r.summary["retry_kinds"]["retry0"]
@@ -115,7 +115,7 @@ def test_a_failed_warm_solve_is_retried_from_its_last_iterate():
     assert (t.mpc_iter[retried] > 3).all()              # 3 warm iterations + the retry's
     # without the retry the same failures fall back
     cfg0 = load_config([*ov[:2], "mpc.fallback.retries=[]", "mpc.compile.mode=off"])
-    r0 = execute_run(MPC5, run_config(MPC5, cfg0), _trace(30))
+    r0 = execute_run(run_setup(MPC5, cfg0), _trace(30))
     assert r0.summary["fallbacks"] > 0
 
 
@@ -189,7 +189,7 @@ def test_eco_estimated_run_with_plans_is_charge_sustaining():
             for t in range(len(v)) for k in range(21)]
     cfg = load_config()
     spec = RunSpec("udds", "eco", "mpc", "estimated", 5)
-    r = execute_run(spec, run_config(spec, cfg), tr,
+    r = execute_run(run_setup(spec, cfg), tr,
                     forecast=smoothed_forecast(tr, 30), eco_plans=pd.DataFrame(rows))
     s, c = r.summary, cfg["constraints"]
     assert abs(s["soc_end"] - s["soc_init"]) <= 0.01 * s["soc_init"] + 1e-9
@@ -201,7 +201,7 @@ def test_eco_estimated_run_with_plans_is_charge_sustaining():
 def test_same_inputs_same_run():
     tr = _trace(40)
     cfg = load_config()
-    a = execute_run(MPC5, run_config(MPC5, cfg), tr)
-    b = execute_run(MPC5, run_config(MPC5, cfg), tr)
+    a = execute_run(run_setup(MPC5, cfg), tr)
+    b = execute_run(run_setup(MPC5, cfg), tr)
     cols = ["p_eng_w", "p_bat_w", "engine_on", "soc", "t_cl_c", "t_cat_c", "mpc_iter", "solver_status"]
     assert a.trajectory[cols].equals(b.trajectory[cols])

@@ -125,13 +125,13 @@ def test_graded_stages_preserve_the_previewed_energy():
 
 
 def test_departure_solve_is_not_an_on_road_step():
-    from iptm.run.config import run_config
+    from iptm.run.setup import run_setup
     from iptm.run.execute import execute_run
     from iptm.run.spec import RunSpec
     spec = RunSpec("udds", "normal", "mpc", "exact", 5)
     tr = load_cycle("udds").iloc[:31].reset_index(drop=True)
     cfg = load_config(["mpc.departure_solve=true", "mpc.compile.mode=off", "mpc.long_grid.kind=uniform"])
-    r = execute_run(spec, run_config(spec, cfg), tr)
+    r = execute_run(run_setup(spec, cfg), tr)
     s = r.summary
     assert s["mpc_departure_ms"] > 0 and s["mpc_departure_iters"] > 0
     it = r.trajectory["mpc_iter"].iloc[:-1]
@@ -139,7 +139,7 @@ def test_departure_solve_is_not_an_on_road_step():
     # the departure solve is the cold step-0 problem solved before departure: without it, step 0
     # is that same cold solve (same iterations), and there is no departure record
     cfg0 = load_config(["mpc.departure_solve=false", "mpc.compile.mode=off", "mpc.long_grid.kind=uniform"])
-    r0 = execute_run(spec, run_config(spec, cfg0), tr)
+    r0 = execute_run(run_setup(spec, cfg0), tr)
     assert r0.summary.get("mpc_departure_iters") is None
     assert r0.trajectory["mpc_iter"].iloc[0] == s["mpc_departure_iters"]
 

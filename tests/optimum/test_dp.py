@@ -10,7 +10,7 @@ from iptm.optimum.dp import DPPolicy, DPProblem, axis_grid, control_grid, interp
 from iptm.sim import PlantSetup
 from iptm.sim.cycles import load_cycle
 from iptm.sim.plant import advance, engine_outputs, resolve_arrays, simulate
-from iptm.run.config import run_config
+from iptm.run.setup import run_setup
 from iptm.run.execute import execute_run
 from iptm.run.spec import RunSpec, parse_run_id
 
@@ -145,7 +145,7 @@ def udds_runs(tmp_path_factory):
     out = tmp_path_factory.mktemp("runs")
     specs = [RunSpec("udds", "normal", "dp"), RunSpec("udds", "normal", "rule"),
              RunSpec("udds", "normal", "ecms"), RunSpec("udds", "normal", "mpc", "exact", 5)]
-    return {sp.controller: execute_run(sp, run_config(sp, cfg), tr, out_dir=out / sp.run_id) for sp in specs}
+    return {sp.controller: execute_run(run_setup(sp, cfg), tr, out_dir=out / sp.run_id) for sp in specs}
 
 
 # the optimum's change between the last two grid refinements (benchmarks/dp_optimum.py, README)

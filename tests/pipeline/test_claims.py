@@ -8,12 +8,13 @@ from iptm.report.check import run_checks
 from iptm.run.sweep import expand
 from iptm.run.spec import parse_run_id
 from iptm.report.tables import SUMMARY_COLUMNS, claims_table, summary_row
+from iptm.run.sweep import SweepSetup
 
 TOL = yaml.safe_load(open("conf/tolerances.yaml"))
 
 
 def test_paper_sweep_expands_to_the_papers_runs():
-    ids = [r.run_id for r in expand(load_config())]
+    ids = [r.run_id for r in expand(SweepSetup.from_config(load_config()))]
     assert len(ids) == 2 * (2 + 4 + 2)  # per bin: 2 rule + B, C, III, IV at 5 s + III, IV at 20 s
     assert "bin7-normal-rule" in ids and "bin8-eco-mpc-estimated-hr20" in ids
     assert "bin7-normal-mpc-exact-hr20" not in ids
@@ -67,7 +68,7 @@ def paper_like() -> pd.DataFrame:
 
 
 def test_claims_on_paper_like_numbers_pass():
-    c = claims_table(paper_like(), load_config(), TOL).set_index("claim")
+    c = claims_table(paper_like(), SweepSetup.from_config(load_config()), TOL).set_index("claim")
     assert c.loc["R1", "verdict"] == "pass" and "bin 7: 2.30 %" in c.loc["R1", "ours"]
     for cid in ("R2", "R3", "R4", "R5", "R7", "R8", "R9", "R11", "R12"):
         assert c.loc[cid, "verdict"] == "pass", (cid, c.loc[cid, "ours"])
@@ -80,7 +81,7 @@ def test_doctored_summary_fails_the_check_unless_a_known_miss():
     s = paper_like()
     s.loc[s.run_id == "bin7-eco-rule", ["fuel_g", "fuel_corr_g"]] = 299.0  # eco saves ~0.3 %: R3 misses
     unknown = {**TOL, "known_misses": {}}
-    claims = claims_table(s, load_config(), unknown)
+    claims = claims_table(s, SweepSetup.from_config(load_config()), unknown)
     assert claims.set_index("claim").loc["R3", "verdict"] == "miss"
     _, failures = run_checks(claims, s, None, unknown)
     assert any("R3" in f for f in failures)
@@ -95,7 +96,7 @@ def test_regression_check_flags_moved_and_missing_runs():
     ours = ref.copy()
     ours.loc[ours.run_id == "bin8-normal-rule", "fuel_corr_g"] *= 1.01  # 1 % > 0.2 % tolerance
     ours = ours[ours.run_id != "bin7-eco-rule"]
-    claims = claims_table(ref, load_config(), TOL)
+    claims = claims_table(ref, SweepSetup.from_config(load_config()), TOL)
     _, failures = run_checks(claims, ours, ref, TOL)
     assert any("bin8-normal-rule:fuel_corr_g" in f for f in failures)
     assert any("bin7-eco-rule" in f and "missing" in f for f in failures)
@@ -106,13 +107,13 @@ def test_regression_check_flags_moved_and_missing_runs():
 def test_raw_fuel_basis_unless_a_run_leaves_the_soc_band():
     """Both runs within +-1 % SOC: raw fuel; one outside: SOC-corrected fuel, and claims.csv says so."""
     s = paper_like()
-    c = claims_table(s, load_config(), TOL).set_index("claim")
+    c = claims_table(s, SweepSetup.from_config(load_config()), TOL).set_index("claim")
     assert c.loc["R1", "basis"].startswith("raw fuel (every pair")
     # bin 8 A ends 2 % low; its corrected fuel is 6 g more than raw (hand-made numbers)
     a8 = s.run_id == "bin8-normal-rule"
     s.loc[a8, "soc_end"] = 0.588
     s.loc[a8, "fuel_corr_g"] = s.loc[a8, "fuel_g"] + 6.0
-    c = claims_table(s, load_config(), TOL).set_index("claim")
+    c = claims_table(s, SweepSetup.from_config(load_config()), TOL).set_index("claim")
     raw_b8 = 3.1  # paper_like: B saves 3.1 % of raw fuel in bin 8
     corr_b8 = 100 * (1 - 300.0 * (1 - raw_b8 / 100) / 306.0)
     assert f"bin 8: {corr_b8:.2f} % (raw {raw_b8:.2f} %)" in c.loc["R1", "ours"]
@@ -123,7 +124,7 @@ def test_raw_fuel_basis_unless_a_run_leaves_the_soc_band():
 
 def test_charge_sustaining_check_fails_on_a_run_outside_the_band():
     s = paper_like()
-    claims = claims_table(s, load_config(), TOL)
+    claims = claims_table(s, SweepSetup.from_config(load_config()), TOL)
     table, failures = run_checks(claims, s, None, TOL)
     cs = table[table.check == "charge sustaining"]
     assert len(cs) == len(s) and (cs.verdict == "pass").all() and failures == []
@@ -131,13 +132,13 @@ def test_charge_sustaining_check_fails_on_a_run_outside_the_band():
     s.loc[s.run_id == "bin8-eco-rule", "soc_end"] = 0.6 * 0.991           # 0.9 % low: inside
     # R11's band, not its known miss of the paper runs (a T_cat excess): without the entry
     tol = {**TOL, "known_misses": {k: v for k, v in TOL["known_misses"].items() if k != "R11"}}
-    _, failures = run_checks(claims_table(s, load_config(), tol), s, None, tol)
+    _, failures = run_checks(claims_table(s, SweepSetup.from_config(load_config()), tol), s, None, tol)
     # the MPC run also fails R11 (SOC_end within +-1 %); the rule run at -0.9 % passes
     assert [f.split(":")[0] for f in failures] == ["paper band R11", "charge sustaining bin7-eco-mpc-exact-hr20"]
 
 
 def test_r10_reports_peaks_ev_share_and_which_ends_hotter():
-    c = claims_table(paper_like(), load_config(), TOL).set_index("claim")
+    c = claims_table(paper_like(), SweepSetup.from_config(load_config()), TOL).set_index("claim")
     ours = c.loc["R10", "ours"]
     assert c.loc["R10", "verdict"] == "info"
     assert "MPC SOC peak 0.780-0.780 at 50-50 s" in ours
@@ -150,7 +151,7 @@ def test_claims_say_which_runs_met_the_common_terminal_window():
     s = paper_like()
     s["soc_end_window_rel"] = 0.003
     s.loc[s.run_id == "bin7-normal-rule", "soc_end"] = 0.6021          # +0.35 %: outside +-0.3 %
-    c = claims_table(s, load_config(), TOL).set_index("claim")
+    c = claims_table(s, SweepSetup.from_config(load_config()), TOL).set_index("claim")
     assert "common terminal window +-0.3 %: 3/4 runs met it (outside: bin7-normal-rule +0.35 %)" in c.loc["R1", "basis"]
     assert "common terminal window +-0.3 %: 4/4 runs met it" in c.loc["R4", "basis"]     # III vs II, both bins
     assert c.loc["R1", "basis"].startswith("raw fuel (every pair within +-1 % SOC")     # still within +-1 %

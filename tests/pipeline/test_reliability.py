@@ -191,14 +191,14 @@ def test_injected_solver_failures_are_counted_as_fallbacks(res, tmp_path):
     every failed step is a fallback, and the count matches the trajectory's fallback column."""
     from iptm.config import load_config
     from iptm.io import read_parquet
-    from iptm.run.config import run_config
+    from iptm.run.setup import run_setup
     from iptm.run.execute import execute_run
     from iptm.run.spec import parse_run_id
 
     cfg = load_config([*OVERRIDES, "mpc.solver_options.fatrop.max_iter=1", "mpc.solver_options.ipopt.max_iter=1"])
     spec = parse_run_id("bin7-normal-mpc-exact-hr5")
     trace = read_parquet(res / "ego" / "bin7" / "trip_normal.parquet")
-    out = execute_run(spec, run_config(spec, cfg), trace, out_dir=tmp_path)
+    out = execute_run(run_setup(spec, cfg), trace, out_dir=tmp_path)
     traj = out.trajectory
     assert len(traj) == len(trace) and traj.t_s.iloc[-1] == trace.t_s.iloc[-1]  # the whole trip was driven
     fb_rows = int((traj["mpc_fallback"].notna() & (traj["mpc_fallback"] != "none")).sum())

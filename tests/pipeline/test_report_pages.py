@@ -12,13 +12,14 @@ import pytest
 import yaml
 
 from iptm.config import load_config
-from iptm.pipeline.stats import savings_stats, trip_savings
+from iptm.pipeline.stats import StatsSetup, savings_stats, trip_savings
 from iptm.report.tables import SUMMARY_COLUMNS, claims_table, summary_row
 from iptm.pipeline.workflow import CAPTIONS_DIR
 from iptm.report.contents import ENTRIES, ContentsError, caption_file, entry, labels
 from iptm.report.figure_index import figure_readme
 from iptm.report.html_pages import claims_frame, fmt, provenance_page, table_page
 from iptm.report.paper_figures import fuel_bars, horizon_bars
+from iptm.run.sweep import SweepSetup
 
 REPO = Path(__file__).resolve().parents[2]
 TOL = yaml.safe_load((REPO / "conf" / "tolerances.yaml").read_text())
@@ -109,7 +110,7 @@ def test_fuel_summary_bars_start_at_zero_on_the_claims_basis():
     of bin 8 on SOC-corrected fuel, marked *; Scenario II of bin 8 stays raw."""
     cfg = load_config()
     s = _summary(_paper_runs(7) | _paper_runs(8, b_soc_end=0.58))
-    fig = fuel_bars(s, cfg, [7, 8], 5, soc_tol=0.01)
+    fig = fuel_bars(s, SweepSetup.from_config(cfg), [7, 8], 5, soc_tol=0.01)
     ax1, ax2 = fig.axes
     assert ax1.get_ylim()[0] == 0.0 and ax2.get_ylim()[0] == 0.0
     heights = [[round(b.get_height(), 6) for b in c] for c in ax1.containers]   # per case, per bin
@@ -121,7 +122,7 @@ def test_fuel_summary_bars_start_at_zero_on_the_claims_basis():
     # B vs A: bin 7 raw 90/100 - 1 = -10.0 %, bin 8 corrected 95/102 - 1 = -6.9 %
     assert "-10.0%" in texts and "-6.9%" in texts
     # the claim R1 compares the same basis: its bin-8 saving is the corrected one
-    r1 = claims_table(s, cfg, TOL).set_index("claim").loc["R1", "ours"]
+    r1 = claims_table(s, SweepSetup.from_config(cfg), TOL).set_index("claim").loc["R1", "ours"]
     assert "bin 7: 10.00 % (corrected 6.86 %)" in r1 and "bin 8: 6.86 % (raw 10.00 %)" in r1
     plt.close("all")
 
@@ -129,7 +130,7 @@ def test_fuel_summary_bars_start_at_zero_on_the_claims_basis():
 def test_horizon_bars_from_zero_with_the_gap_R8_reads():
     cfg = load_config()
     s = _summary(_paper_runs(7) | _paper_runs(8))
-    fig = horizon_bars(s, cfg, [7, 8], (5, 20), soc_tol=0.01)
+    fig = horizon_bars(s, SweepSetup.from_config(cfg), [7, 8], (5, 20), soc_tol=0.01)
     ax = fig.axes[0]
     assert ax.get_ylim()[0] == 0.0
     gaps = sorted(t.get_text() for t in ax.texts)
@@ -148,16 +149,16 @@ def test_stats_savings_on_each_pairs_basis():
                      f"{trip}-eco-mpc-exact-hr{h}": (70.0, 72.0, 0.6), f"{trip}-eco-mpc-estimated-hr{h}": (72.0, 74.0, 0.6)}
         rows |= {f"{trip}-normal-rule": (100.0, 102.0, 0.6), f"{trip}-eco-rule": (80.0, 82.0, 0.6)}
     s = _summary(rows)
-    trips = trip_savings(s, cfg, soc_tol=0.01)
+    trips = trip_savings(s, StatsSetup.from_config(cfg), soc_tol=0.01)
     ba = trips[(trips.saving == "B vs A") & (trips.h_r == 5)].set_index("trip")
     assert ba.loc["bin7_q25", "saving_pct"] == pytest.approx(10.0) and ba.loc["bin7_q25", "basis"] == "raw"
     assert ba.loc["bin7_q75", "saving_pct"] == pytest.approx(100 * (1 - 95 / 102))
     assert ba.loc["bin7_q75", "basis"] == "corrected"
-    st = savings_stats(trips, cfg).set_index(["saving", "h_r", "scope"])
+    st = savings_stats(trips, StatsSetup.from_config(cfg).stats).set_index(["saving", "h_r", "scope"])
     r = st.loc[("B vs A", 5, "7")]
     assert r.mean_pct == pytest.approx((10.0 + 100 * (1 - 95 / 102)) / 2) and r.basis == "raw, 1 of 2 corrected"
     # the claims read the same mean (R1 over the bin's egos, each on its pair's basis)
-    r1 = claims_table(s, cfg, TOL).set_index("claim").loc["R1", "ours"]
+    r1 = claims_table(s, SweepSetup.from_config(cfg), TOL).set_index("claim").loc["R1", "ours"]
     assert r1.startswith(f"bin 7: {r.mean_pct:.2f} %")
 
 

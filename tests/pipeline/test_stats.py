@@ -11,8 +11,8 @@ from scipy.stats import percentileofscore
 
 from iptm.config import ConfigError, load_config
 from iptm.report.check import run_checks
-from iptm.pipeline.stats import mean_ci, savings_stats, trip_savings
-from iptm.run.sweep import expand
+from iptm.pipeline.stats import StatsSetup, mean_ci, savings_stats, trip_savings
+from iptm.run.sweep import SweepSetup, expand
 from iptm.run.config import conditions_for
 from iptm.run.spec import parse_run_id
 from iptm.report.tables import SUMMARY_COLUMNS, claims_table, summary_row
@@ -92,7 +92,7 @@ def test_ego_config_rejects_bad_quantiles():
 
 def test_bins_all_expands_to_every_bin_ego_case_and_horizon():
     cfg = load_config(["sweep=bins_all"])
-    ids = [r.run_id for r in expand(cfg)]
+    ids = [r.run_id for r in expand(SweepSetup.from_config(cfg))]
     # 10 bins x 5 egos x (2 rule-based + 4 MPC cases x 2 horizons)
     assert len(ids) == len(set(ids)) == 10 * 5 * (2 + 4 * 2)
     for rid in ("bin1_q10-normal-rule", "bin10_q90-eco-rule", "bin3_q70-eco-mpc-exact-hr20",
@@ -100,12 +100,12 @@ def test_bins_all_expands_to_every_bin_ego_case_and_horizon():
         assert rid in ids
     assert not any(r.startswith("bin7-") for r in ids)
     assert load_config()["ego"]["energy_quantiles"] == []           # the paper: one medoid ego per bin
-    assert len(expand(load_config())) == 16
+    assert len(expand(SweepSetup.from_config(load_config()))) == 16
 
 
 def test_conditions_sweep_tags_and_conditions():
     cfg = load_config(["sweep=conditions"])
-    runs = expand(cfg)
+    runs = expand(SweepSetup.from_config(cfg))
     ids = [r.run_id for r in runs]
     # 2 bins x 10 conditions x (2 rule + 4 MPC at H_r 5); -7 C warm is the conditions group: untagged
     assert len(ids) == len(set(ids)) == 2 * 10 * 6
@@ -154,7 +154,7 @@ def _two_egos_per_bin():
 
 def test_claims_use_the_mean_over_a_bins_egos_at_the_sweeps_horizons():
     cfg, s = _two_egos_per_bin()
-    c = claims_table(s, cfg, TOL).set_index("claim")
+    c = claims_table(s, SweepSetup.from_config(cfg), TOL).set_index("claim")
     assert c.loc["R1", "ours"] == "bin 7: 3.00 % (corrected 3.00 %), bin 8: 3.00 % (corrected 3.00 %)" and c.loc["R1", "verdict"] == "pass"
     assert "H_r=5" in c.loc["R8", "ours"] and "H_r=20" in c.loc["R8", "ours"]
     assert c.loc["R8", "verdict"] in ("pass", "miss")     # evaluated, not "not run"
@@ -163,8 +163,8 @@ def test_claims_use_the_mean_over_a_bins_egos_at_the_sweeps_horizons():
 
 def test_stats_per_bin_and_overall_against_hand_values():
     cfg, s = _two_egos_per_bin()
-    trips = trip_savings(s, cfg)
-    st = savings_stats(trips, cfg).set_index(["saving", "h_r", "scope"])
+    trips = trip_savings(s, StatsSetup.from_config(cfg))
+    st = savings_stats(trips, StatsSetup.from_config(cfg).stats).set_index(["saving", "h_r", "scope"])
     r7 = st.loc[("B vs A", 5, "7")]
     # bin 7: savings 2 and 4 %: mean 3, s = sqrt(2), t_{0.975,1} = 12.7062
     assert (r7.n, r7.mean_pct, r7.paper_pct) == (2, pytest.approx(3.0), 2.3)
@@ -184,11 +184,11 @@ def test_stats_per_bin_and_overall_against_hand_values():
 def test_check_that_evaluates_nothing_fails():
     cfg, s = _two_egos_per_bin()
     paper_cfg = load_config()                         # looks for bin7-..., the summary has bin7_q25-...
-    claims = claims_table(s, paper_cfg, TOL)
+    claims = claims_table(s, SweepSetup.from_config(paper_cfg), TOL)
     assert set(claims.set_index("claim").verdict.drop(TOL["case_free_claims"])) <= {"not run", "info"}
     table, failures = run_checks(claims, s, None, TOL)
     assert any("claims evaluated" in f for f in failures)
-    _, failures = run_checks(claims_table(s, cfg, TOL), s, None, {**TOL, "known_misses": {
+    _, failures = run_checks(claims_table(s, SweepSetup.from_config(cfg), TOL), s, None, {**TOL, "known_misses": {
         k: "x" for k in TOL["claims"]}})
     assert failures == []
 
@@ -217,7 +217,7 @@ def test_conditions_table_per_ambient_and_start():
     fuel = {}
     for tag, sav in (("", 3.0), ("-warm_p10", 1.0), ("-cold_p10", 6.0)):
         fuel |= {f"bin7-normal-rule{tag}": 200.0, f"bin7-normal-mpc-exact-hr5{tag}": 200.0 * (1 - sav / 100)}
-    t = conditions_table(trip_savings(_summary(fuel), cfg), cfg)
+    t = conditions_table(trip_savings(_summary(fuel), StatsSetup.from_config(cfg)), SweepSetup.from_config(cfg))
     b = t[t.saving == "B vs A"].set_index("tag")
     assert list(b.index) == ["cold_p10", "base", "warm_p10"]          # by start, then ambient
     assert b.loc["base", ["t_amb_c", "start"]].tolist() == [-7.0, "warm"]
@@ -235,7 +235,7 @@ def test_optimum_only_on_the_representative_egos_where_asked():
 
     def trips(over):
         cfg = load_config(over)
-        return optimum_trips(cfg, expand(cfg), representative(sweep_trips(cfg)))
+        return optimum_trips(SweepSetup.from_config(cfg), expand(SweepSetup.from_config(cfg)), representative(sweep_trips(SweepSetup.from_config(cfg))))
 
     rep = trips(["sweep=bins_all"])
     assert len(rep) == 20 and {t for t, _ in rep} == {f"bin{b}_q50" for b in range(1, 11)}

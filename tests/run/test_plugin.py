@@ -13,8 +13,10 @@ from iptm.config import ConfigError, load_config
 from iptm.control.plugin_config import ControllerEntry
 from iptm.control.protocol import load_class
 from iptm.run.config import run_config
+from iptm.run.setup import run_setup
 from iptm.run.execute import BUILTIN_CONTROLLERS, execute_run
 from iptm.run.spec import RunSpec, parse_run_id
+from iptm.run.sweep import SweepSetup
 
 REPO = Path(__file__).resolve().parents[2]
 EXAMPLES = REPO / "docs" / "examples"
@@ -55,12 +57,12 @@ def test_plug_in_run_ids_round_trip_and_need_their_entry(example_cfg):
 
 def test_sweep_controllers_run_in_every_case(example_cfg):
     from iptm.run.sweep import expand
-    runs = expand(example_cfg)
+    runs = expand(SweepSetup.from_config(example_cfg))
     mine = sorted(r.run_id for r in runs if r.controller == "soc_hold")
     assert mine == ["bin7-eco-soc_hold", "bin7-normal-soc_hold", "bin8-eco-soc_hold", "bin8-normal-soc_hold"]
     assert len(runs) == 16 + 4
     with pytest.raises(ConfigError, match="sweep.controllers: controller 'nope' is not in the controller catalogue"):
-        expand({**example_cfg, "sweep": {**example_cfg["sweep"], "controllers": ["nope"]}})
+        expand(SweepSetup.from_config({**example_cfg, "sweep": {**example_cfg["sweep"], "controllers": ["nope"]}}))
 
 
 @pytest.mark.parametrize("cls, says", [
@@ -95,7 +97,7 @@ def test_the_docs_example_runs_through_the_run_floor(example_cfg):
     spec = RunSpec("udds", "normal", "soc_hold")
     sys.path.insert(0, str(EXAMPLES))
     try:
-        out = execute_run(spec, run_config(spec, example_cfg), trace)
+        out = execute_run(run_setup(spec, example_cfg), trace)
     finally:
         sys.path.remove(str(EXAMPLES))
     s = out.summary

@@ -5,8 +5,10 @@ import pytest
 
 from iptm.config import ConfigError, load_config
 from iptm.run.config import run_config, run_groups
+from iptm.run.setup import RunSetup
 from iptm.run.execute import execute_run
 from iptm.run.spec import RunSpec, parse_run_id, run_id, solver_tag
+from iptm.run.sweep import SweepSetup
 
 
 @pytest.fixture(scope="module")
@@ -88,17 +90,17 @@ def test_execute_run_takes_exactly_the_runs_config(conditions_cfg):
     trace = pd.DataFrame({"t_s": [0.0, 1.0], "pos_m": [0.0, 1.0], "v_mps": [0.0, 1.0]})
     spec = RunSpec("udds", "normal", "mpc", "exact", 5)
     with pytest.raises(ValueError, match="pass iptm.run.config.run_config"):
-        execute_run(spec, conditions_cfg, trace)                     # the whole config
+        RunSetup.of(spec, conditions_cfg)                            # the whole config
     rc = run_config(spec, conditions_cfg)
     with pytest.raises(ValueError, match="mpc.h_r = 7 differs from the run's H_r = 5"):
-        execute_run(spec, {**rc, "mpc": {**rc["mpc"], "h_r": 7}}, trace)
+        execute_run(RunSetup.of(spec, {**rc, "mpc": {**rc["mpc"], "h_r": 7}}), trace)
 
 
 def test_sweep_horizons_are_the_mpcs():
     cfg = load_config()
     assert [b["h_r"] for b in cfg["sweep"]["runs"]] == [[5], [20]]
     from iptm.run.sweep import horizons
-    assert horizons(cfg) == [5, 20]
+    assert horizons(SweepSetup.from_config(cfg)) == [5, 20]
     with pytest.raises(ConfigError, match=r"sweep.runs\[1\].h_r = \[20, 121\]: horizons \[121\] outside the "
                                           r"MPC's limits; allowed: 1 <= h_r <= 120 \(as mpc.h_r\)"):
         load_config(["sweep.runs=[{cases:[A],h_r:[5]},{cases:[B],h_r:[20,121]}]"])

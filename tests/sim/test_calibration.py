@@ -12,6 +12,7 @@ import yaml
 from iptm.config import validate_group
 from iptm.control.rule_based import RuleBasedController
 from iptm.sim import calibration as cal
+from iptm.sim import calibration_config as calcfg
 
 REPO = Path(__file__).resolve().parents[2]
 RAW = yaml.safe_load((REPO / "conf" / "vehicle" / "prius_2016.yaml").read_text())
@@ -66,9 +67,9 @@ def test_public_targets_by_hand(ccfg):
 
 
 def test_residual_kinds():
-    rel = cal.Target(role="fit", kind="rel", tol=0.05)
-    ab = cal.Target(role="fit", kind="abs", tol=0.08)
-    lo = cal.Target(role="fit", kind="min", tol=5.0)
+    rel = calcfg.Target(role="fit", kind="rel", tol=0.05)
+    ab = calcfg.Target(role="fit", kind="abs", tol=0.08)
+    lo = calcfg.Target(role="fit", kind="min", tol=5.0)
     assert cal.residual(rel, 82.0, 80.0) == pytest.approx(0.025)
     assert cal.residual(ab, 1.30, 1.45) == pytest.approx(-0.15)
     assert cal.residual(lo, 38.0, 40.0) == pytest.approx(-2.0) and cal.residual(lo, 45.0, 40.0) == 0.0
@@ -91,7 +92,7 @@ def test_calibration_procedures_and_table(calibrated, ccfg):
     assert np.isfinite(table.ours.astype(float)).all()
     # every target is there once, with its public value, source and residual
     tg = table[table.target != ""]
-    assert sorted(tg.target) == sorted(cal.TARGETS)
+    assert sorted(tg.target) == sorted(calcfg.TARGETS)
     assert tg.public.notna().all() and (tg.source.str.len() > 10).all() and tg.residual.notna().all()
     assert (tg.role == "held_out").sum() >= 1
     # 4 bags: 505 s, 867 s of the UDDS twice (3.59, 3.86 mi each)
@@ -148,7 +149,7 @@ def test_fitted_model_reproduces_its_fit_table(calibrated):
     ft = pd.read_csv(FIT_TABLE)
     tg = table[table.target != ""].set_index("target")
     rows = ft[ft.kind == "target"].set_index("name")
-    assert sorted(rows.index) == sorted(cal.TARGETS)
+    assert sorted(rows.index) == sorted(calcfg.TARGETS)
     for k, r in rows.iterrows():
         assert tg.loc[k, "ours"] == pytest.approx(r.value, rel=1e-5), k
         assert tg.loc[k, "residual"] == pytest.approx(r.residual, rel=1e-4, abs=1e-6), k

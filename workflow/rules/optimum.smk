@@ -6,7 +6,7 @@
 
 from iptm.run.spec import SOLVERS, run_id, solver_tag
 
-OPT_TRIPS = wf.optimum_trips(CFG, RUNS, REP)   # every ego trip, or each bin's representative (sweep.optimum)
+OPT_TRIPS = wf.optimum_trips(SWEEP, RUNS, REP)   # every ego trip, or each bin's representative (sweep.optimum)
 GAP_RUN_IDS = [r.run_id for r in RUNS if (r.trip, r.drive) in set(OPT_TRIPS)]
 DP_RUN_IDS = [run_id(t, d, "dp") for t, d in OPT_TRIPS]
 ECMS_RUN_IDS = [run_id(t, d, "ecms") for t, d in OPT_TRIPS]

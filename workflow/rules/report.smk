@@ -5,7 +5,7 @@ from iptm.run.sweep import horizons
 TOLERANCES = "conf/tolerances.yaml"  # relative to the workflow: a moved checkout reruns nothing
 REFERENCE = f"tests/reference/summary_{CFG['traffic']['name']}_{CFG['sweep']['name']}.csv"
 SWEEP_BINS = list(CFG["sweep"]["bins"])
-SWEEP_HR = horizons(CFG)
+SWEEP_HR = horizons(SWEEP)
 FIG_HR = SWEEP_HR[0]  # the per-case figures show the sweep's shortest horizon (paper: 5 s)
 # per-bin figures draw the bin's representative ego (REP, traffic.smk) at the base conditions
 TRAJ_FIGS = [f"{RES}/figures/trajectories_bin{b}_scenario{s}.{ext}"
@@ -126,7 +126,7 @@ rule trajectory_figure:
     """Speed, SOC, T_cl, T_cat of one bin and scenario, its cases overlaid (paper Figs. 6-9)."""
     input:
         runs=lambda wc: [f"{RES}/runs/{rid}/trajectory.parquet"
-                         for rid in scenario_runs(CFG, wc.scen, REP[int(wc.b)], FIG_HR).values()],
+                         for rid in scenario_runs(SWEEP, wc.scen, REP[int(wc.b)], FIG_HR).values()],
         code=script_code("../scripts/report_trajectory_figure.py"),
     output:
         png=f"{RES}/figures/trajectories_bin{{b}}_scenario{{scen}}.png",
@@ -135,7 +135,7 @@ rule trajectory_figure:
         b=r"\d+",
         scen="I|II",
     params:
-        labels=lambda wc: list(scenario_runs(CFG, wc.scen, REP[int(wc.b)], FIG_HR).keys()),
+        labels=lambda wc: list(scenario_runs(SWEEP, wc.scen, REP[int(wc.b)], FIG_HR).keys()),
         constraints=CFG["constraints"],
         title=lambda wc: f"Ego vehicle of bin #{wc.b}, Scenario {wc.scen}, H_r = {FIG_HR} s",
     log:

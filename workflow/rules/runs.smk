@@ -4,7 +4,7 @@
 # trip bin<b> or bin<b>_q<pct> (several egos per bin), tag a condition of a conditions sweep.
 from iptm.run.config import conditions_for
 
-RUNS = expand_runs(CFG)
+RUNS = expand_runs(SWEEP)
 RUN_IDS = [r.run_id for r in RUNS]
 
 
@@ -40,14 +40,14 @@ rule run:
     """One closed-loop run of a controller on an ego trip."""
     input:
         # an MPC run also waits for the compiled NLPs (mpc_compile)
-        unpack(lambda wc: wf.run_inputs(wc, RES, RUN_CODE, nlp=NLP_REPORT, cfg=CFG)),
+        unpack(lambda wc: wf.run_inputs(wc, RES, RUN_CODE, nlp=NLP_REPORT, sweep=SWEEP)),
     output:
         trajectory=f"{RES}/runs/{{run_id}}/trajectory.parquet",
         summary=f"{RES}/runs/{{run_id}}/summary.json",
         config=f"{RES}/runs/{{run_id}}/config.yaml",
         provenance=f"{RES}/runs/{{run_id}}/provenance.json",  # package versions, git commit
     wildcard_constraints:
-        run_id=wf.run_rule_pattern(CFG),   # rule, mpc and the plug-ins of sweep.controllers
+        run_id=wf.run_rule_pattern(SWEEP),   # rule, mpc and the plug-ins of sweep.controllers
     params:
         cfg=lambda wc: wf.run_params(wc, CFG),  # iptm.run.config.run_config: an MPC run also depends on
         # conf/mpc (H_r from the run id), a rule run not; the conditions are the variant of the id's tag

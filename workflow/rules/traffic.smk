@@ -2,7 +2,7 @@
 # Files and columns: docs/interfaces.md. Library: iptm.traffic.stage.
 
 EGO_BINS = list(CFG["ego"]["bins"])
-EGO_TRIPS = sweep_trips(CFG)                 # one ego per bin, or one per ego.energy_quantiles
+EGO_TRIPS = sweep_trips(SWEEP)                # one ego per bin, or one per ego.energy_quantiles
 EGO_LABELS = [t.label for t in EGO_TRIPS]    # bin7, or bin7_q10 ... (RES/ego/<label>/)
 REP = representative(EGO_TRIPS)              # bin -> the ego drawn in per-bin figures
 REP_LABELS = [REP[b] for b in EGO_BINS]

@@ -3,7 +3,7 @@ import pandas as pd
 
 from iptm.io import atomic_write_text
 from iptm.pipeline.script import mock_snakemake, setup_logging
-from iptm.pipeline.stats import conditions_table, trip_savings
+from iptm.pipeline.stats import StatsSetup, conditions_table, trip_savings
 from iptm.run.sweep import horizons
 from iptm.report.tables import raw_fuel_soc_tol
 from iptm.report.stats_figures import conditions_figure
@@ -13,7 +13,7 @@ if "snakemake" not in globals():  # run on its own: python workflow/scripts/cond
     snakemake = mock_snakemake("conditions_savings")
 
 log = setup_logging(snakemake)
-cfg = snakemake.params.cfg
+cfg = StatsSetup.from_config(snakemake.params.cfg)   # the config's typed groups, once
 out = snakemake.output
 soc_tol = raw_fuel_soc_tol(snakemake.input.tolerances)
 table = conditions_table(trip_savings(pd.read_csv(snakemake.input.summary), cfg, soc_tol), cfg)

@@ -1,5 +1,5 @@
 """Rule eco_compare_run: one corridor run (normal / glosa / eco) of the eco-driving comparison."""
-from iptm.eco.stage import compare_run
+from iptm.eco.stage import EcoSetup, compare_run
 from iptm.pipeline.script import mock_snakemake, setup_logging
 
 if "snakemake" not in globals():  # run on its own: python workflow/scripts/eco_compare_run.py [--help]
@@ -7,6 +7,6 @@ if "snakemake" not in globals():  # run on its own: python workflow/scripts/eco_
 
 sm = snakemake
 setup_logging(sm)
-compare_run(sm.params.traffic, sm.params.eco, sm.wildcards.mode, sm.input.network, sm.input.signals,
+compare_run(EcoSetup.from_config(sm.params), sm.wildcards.mode, sm.input.network, sm.input.signals,
             sm.output.trajectories, sm.output.summary, sm.output.queue_est, sm.output.queue_xml,
             sumo_log=sm.log.sumo, out_observations=sm.output.observations)

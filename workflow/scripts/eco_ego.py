@@ -1,5 +1,5 @@
 """Rule eco_ego: the ego counterfactual (same seed and departure, the ego driving eco)."""
-from iptm.eco.stage import ego
+from iptm.eco.stage import EcoSetup, ego
 from iptm.pipeline.script import mock_snakemake, setup_logging
 
 if "snakemake" not in globals():  # run on its own: python workflow/scripts/eco_ego.py [--help]
@@ -7,5 +7,5 @@ if "snakemake" not in globals():  # run on its own: python workflow/scripts/eco_
 
 sm = snakemake
 setup_logging(sm)
-ego(sm.params.traffic, sm.params.eco, sm.input.network, sm.input.signals, sm.input.ego,
+ego(EcoSetup.from_config(sm.params), sm.input.network, sm.input.signals, sm.input.ego,
     sm.output.trip, sm.output.plans, sm.output.summary, sumo_log=sm.log.sumo)

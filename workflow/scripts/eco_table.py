@@ -5,6 +5,7 @@ import json
 from pathlib import Path
 
 from iptm.eco.comparison import comparison_tables
+from iptm.eco.stage import EcoSetup
 from iptm.pipeline.script import mock_snakemake, setup_logging
 from iptm.report.eco_figures import write_comparison
 
@@ -22,6 +23,8 @@ egos = [{"ego_json": sm.input.ego[i], "trip_normal": sm.input.trip_normal[i],
          "trip_eco": sm.input.trip_eco[i], "summary": sm.input.ego_summary[i]}
         for i in range(len(sm.params.bins))]
 route_length = float(json.loads(Path(sm.input.signals).read_text())["route_length_m"])
-table = comparison_tables(sm.params.plant, sm.params.traffic, sm.params.eco, runs, egos, route_length,
+setup = EcoSetup.from_config({"traffic": sm.params.traffic, "eco": sm.params.eco,
+                              "vehicle": sm.params.plant["vehicle"]})
+table = comparison_tables(setup, sm.params.plant, runs, egos, route_length,
                           sm.output.csv, sm.output.queue_csv, sm.output.json)
 write_comparison(table, sm.output.png, sm.output.pdf)

@@ -9,6 +9,7 @@ from iptm.io import atomic_write_json, read_parquet
 from iptm.pipeline.provenance import provenance
 from iptm.pipeline.script import mock_snakemake, setup_logging
 from iptm.run.execute import execute_run
+from iptm.run.setup import RunSetup
 from iptm.run.spec import parse_run_id
 
 if "snakemake" not in globals():  # run on its own: python workflow/scripts/run_case.py [--help]
@@ -24,6 +25,6 @@ out = snakemake.output
 out_dir = Path(out.summary).parent
 if any(Path(f).parent != out_dir for f in out):
     raise ValueError(f"outputs of run {spec.run_id} must share one folder; got {list(out)}")
-execute_run(spec, snakemake.params.cfg, trace, forecast, plans, out_dir)
+execute_run(RunSetup.of(spec, snakemake.params.cfg), trace, forecast, plans, out_dir)
 atomic_write_json(provenance("."), out.provenance)  # package versions and git commit of the checkout
 log.info("wrote %s", out_dir)

@@ -1,5 +1,5 @@
 """Rule traffic_simulate: the corridor's base run, eco-tagged vehicles driving their plans."""
-from iptm.eco.stage import compare_run
+from iptm.eco.stage import EcoSetup, compare_run
 from iptm.pipeline.script import mock_snakemake, setup_logging
 
 if "snakemake" not in globals():  # run on its own: python workflow/scripts/traffic_simulate.py [--help]
@@ -7,7 +7,7 @@ if "snakemake" not in globals():  # run on its own: python workflow/scripts/traf
 
 sm = snakemake
 setup_logging(sm)
-compare_run(sm.params.traffic, sm.params.eco, "eco", sm.input.network, sm.input.signals,
+compare_run(EcoSetup.from_config(sm.params), "eco", sm.input.network, sm.input.signals,
             sm.output.trajectories, sm.output.summary, sm.output.queue_est, sm.output.queue_xml,
             sumo_log=sm.log.sumo, out_observations=sm.output.observations,
             out_leader=sm.output.leader)

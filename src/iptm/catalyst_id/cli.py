@@ -83,14 +83,16 @@ def main(argv: list[str] | None = None) -> int:
             print(table[cols].to_string(index=False, float_format=lambda x: f"{x:.2f}"))
         else:
             from iptm.catalyst_id.run import generate_standin_drive, standin_model_slice
+            from iptm.sim import PlantSetup
 
             std = cfg["catalyst_id"]["standin"]
+            setup, baseline = PlantSetup.from_config(cfg), validate_group("baseline", cfg["baseline"])
             for i, d in enumerate(std["drives"]):
                 if d.get("trip") is not None:
                     raise ValueError(f"drive {d['name']!r} needs ego trip {d['trip']!r}: run the "
                                      "pipeline (snakemake) for trip-based stand-in drives")
                 out = args.out_dir / f"{d['name']}.parquet"
-                generate_standin_drive(standin_model_slice(std), d, i, cfg["seed"], cfg, out)
+                generate_standin_drive(standin_model_slice(std), d, i, cfg["seed"], setup, baseline, out)
                 print(f"wrote {out} ({d['role']}) - SIMULATED stand-in data")
     except (ConfigError, ValueError, FileNotFoundError) as err:
         print(f"iptm-catalyst-id: error: {err}", file=sys.stderr)

@@ -13,7 +13,9 @@ from iptm.catalyst_id.config import PARAM_NAMES, DriveChecks, DriveSpec, FitConf
 from iptm.catalyst_id.identify import DriveError, identify, load_params, read_drive, vector_from_catalyst, write_params
 from iptm.catalyst_id.standin import STANDIN_LABEL, make_drive
 from iptm.catalyst_id.validate import validation_table
+from iptm.control.rule_based import RuleBasedParams
 from iptm.io import atomic_write_json, atomic_write_parquet, atomic_write_text
+from iptm.sim import PlantSetup
 
 log = logging.getLogger(__name__)
 
@@ -28,14 +30,15 @@ def standin_model_slice(standin: Mapping[str, Any]) -> dict:
 
 
 def generate_standin_drive(model: Mapping[str, Any], drive: Mapping[str, Any], index: int,
-                           seed: int, slices: Mapping[str, Any], out: str | Path,
+                           seed: int, setup: PlantSetup, baseline: RuleBasedParams, out: str | Path,
                            trip_path: str | Path | None = None) -> pd.DataFrame:
     """Write one SIMULATED stand-in drive (parquet).
 
     ``model``: ``catalyst_id.standin`` without ``drives`` (:func:`standin_model_slice`); ``drive``:
-    one entry of its drive list, ``index`` its position (noise stream); ``slices``: the config
-    groups ``vehicle, conditions, constraints, plant, baseline`` (plain dicts)."""
-    from iptm.config import ConfigError, validate_group
+    one entry of its drive list, ``index`` its position (noise stream); ``setup`` and
+    ``baseline``: the plant's and the rule-based controller's typed config (built by the caller,
+    ``PlantSetup.from_config(cfg)``, ``validate_group("baseline", ...)``)."""
+    from iptm.config import ConfigError
     from iptm.io import read_parquet
 
     try:
@@ -48,10 +51,8 @@ def generate_standin_drive(model: Mapping[str, Any], drive: Mapping[str, Any], i
         if trip_path is None:
             raise ValueError(f"drive {spec.name!r} uses trip {spec.trip!r}: pass its path")
         trip = read_parquet(trip_path, ["t_s", "v_mps"])
-    g = {k: validate_group(k, slices[k]) for k in ("vehicle", "conditions", "constraints", "plant",
-                                                   "baseline")}
-    df = make_drive(mdl, spec, index, int(seed), g["vehicle"], g["conditions"], g["constraints"],
-                    g["plant"], g["baseline"], trip)
+    df = make_drive(mdl, spec, index, int(seed), setup.vehicle, setup.conditions, setup.constraints,
+                    setup.plant, baseline, trip)
     atomic_write_parquet(df, out)
     return df
 

@@ -6,12 +6,13 @@ group against the schema its stage module declares. Validation errors name the k
 what is allowed, in one message.
 """
 from iptm.config.compose import CONF_DIR, compose, load_config
-from iptm.config.schema import ConfigError, GROUP_SCHEMAS, Strict, validate_config, validate_group
+from iptm.config.schema import ConfigError, GROUP_SCHEMAS, Groups, Strict, validate_config, validate_group
 
 __all__ = [
     "CONF_DIR",
     "ConfigError",
     "GROUP_SCHEMAS",
+    "Groups",
     "Strict",
     "compose",
     "load_config",

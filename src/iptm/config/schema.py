@@ -5,11 +5,17 @@ uses it; ``GROUP_SCHEMAS`` maps the group name to ``"module:Class"`` so this mod
 only when its group is validated. Models derive from :class:`Strict`: unknown keys are errors, and
 range constraints are declared on the fields (``Field(gt=0)``), so the error names the key path,
 the value and the allowed range.
+
+Library functions take the models, not the config's plain dicts: an entry point (a workflow
+script, a CLI, the Snakefile, :func:`iptm.run.config.run_config`'s reader) builds them once, as a
+stage's :class:`Groups` bundle (``PlantSetup.from_config(cfg)``) or one model
+(``validate_group("sweep", cfg["sweep"])``), and passes them down.
 """
 from __future__ import annotations
 
+import dataclasses
 import importlib
-from typing import Any, Mapping
+from typing import Any, Mapping, TypeVar
 
 from pydantic import BaseModel, ConfigDict, ValidationError
 
@@ -21,7 +27,7 @@ GROUP_SCHEMAS: dict[str, str] = {
     "plant": "iptm.sim.params:PlantSettings",
     "baseline": "iptm.control.rule_based:RuleBasedParams",
     "cycle": "iptm.sim.cycles:CycleConfig",
-    "calibration": "iptm.sim.calibration:CalibrationConfig",
+    "calibration": "iptm.sim.calibration_config:CalibrationConfig",
     "traffic": "iptm.traffic.config:TrafficConfig",
     "ego": "iptm.traffic.config:EgoConfig",
     "forecast": "iptm.forecast.config:ForecastConfig",
@@ -34,7 +40,7 @@ GROUP_SCHEMAS: dict[str, str] = {
     "dp": "iptm.optimum.config:DPConfig",
     "ecms": "iptm.control.ecms:ECMSParams",
     "controllers": "iptm.control.plugin_config:ControllerCatalogue",
-    "stats": "iptm.pipeline.stats:StatsConfig",
+    "stats": "iptm.pipeline.stats_config:StatsConfig",
 }
 
 
@@ -99,3 +105,36 @@ def validate_config(cfg: Mapping[str, Any]) -> dict[str, BaseModel]:
             )
         out[key] = validate_group(key, value)
     return out
+
+
+B = TypeVar("B", bound="Groups")
+
+
+@dataclasses.dataclass(frozen=True)
+class Groups:
+    """Base of a stage's typed bundle of config groups: a frozen dataclass whose fields are named as
+    the groups and typed as their schemas (``vehicle: VehicleParams``). :meth:`from_config` is the
+    one place that builds it: each group validated once (:func:`validate_group`); a field that
+    defaults to None is a group the stage can do without (None when the config lacks it)."""
+
+    @classmethod
+    def from_config(cls: type[B], cfg: Mapping[str, Any], **models: Any) -> B:
+        """The bundle of config ``cfg`` (a composed config or a slice of it); ``models``: groups
+        given as models already (validated elsewhere, or derived, as a run's conditions)."""
+        fields = dataclasses.fields(cls)
+        unknown = sorted(set(models) - {f.name for f in fields})
+        if unknown:
+            raise TypeError(f"{cls.__name__}.from_config: {unknown} are not its groups "
+                            f"({[f.name for f in fields]})")
+        out: dict[str, Any] = {}
+        for f in fields:
+            if f.name in models:
+                out[f.name] = models[f.name]
+            elif f.name in cfg.keys():   # a Snakemake job's params too (keys, [name])
+                out[f.name] = validate_group(f.name, cfg[f.name])
+            elif f.default is None:
+                out[f.name] = None
+            else:
+                raise ConfigError(f"config lacks group {f.name!r} (has {sorted(cfg.keys())}); "
+                                  f"{cls.__name__} reads {[f.name for f in fields]}")
+        return cls(**out)

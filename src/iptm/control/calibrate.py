@@ -51,7 +51,8 @@ from iptm.config import load_config, validate_group
 from iptm.control.rule_based import RuleBasedController
 from iptm.control.tune_baseline import write_values
 from iptm.io import atomic_write_text
-from iptm.sim.calibration import (TARGETS, CalibrationConfig, calibration_table, procedures_for,
+from iptm.sim.calibration_config import TARGETS, CalibrationConfig
+from iptm.sim.calibration import (calibration_table, procedures_for,
                                   public_targets, residual, run_procedures, target_values)
 from iptm.vehicle.params import VehicleParams
 

@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import importlib
 import inspect
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Mapping, Protocol, runtime_checkable
 
 import pandas as pd
@@ -59,6 +59,9 @@ class RunContext:
     preview_mode: str | None = None   # exact | estimated (a controller with a preview)
     h_r: int | None = None            # its short horizon (s)
     preview: PreviewBuilder | None = None   # the previews ``step`` receives, for sizing ahead
+    # the same groups as their schemas' models, validated once for the run (a typed group:
+    # ``run.models["ecms"]`` is an ECMSParams); ``config`` keeps the plain dicts
+    models: Mapping[str, Any] = field(default_factory=dict)
 
     @property
     def p_aux_w(self) -> float:

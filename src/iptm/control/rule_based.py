@@ -43,7 +43,7 @@ from typing import Any
 
 from pydantic import Field, model_validator
 
-from iptm.config.schema import Strict, validate_group
+from iptm.config.schema import Strict
 from iptm.sim.plant import Command, PlantState
 from iptm.vehicle.params import VehicleParams
 
@@ -158,7 +158,7 @@ class RuleBasedPlugin:
 
     def reset(self, run: Any) -> None:   # an iptm.control.protocol.RunContext (not imported: a
         # rule that imports this module does not depend on the run floor's types)
-        self.ctl = RuleBasedController(validate_group("baseline", run.config["baseline"]), run.vehicle,
+        self.ctl = RuleBasedController(run.models["baseline"], run.vehicle,
                                        run.conditions.soc0)
 
     def step(self, state: PlantState, preview: Any = None) -> Command:

@@ -13,10 +13,9 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 import pandas as pd
 
-from iptm.config.schema import validate_group
 from iptm.eco.experiments import MODES
 from iptm.eco.metrics import queue_errors, read_queue_output, trip_metrics
-from iptm.eco.stage import _models
+from iptm.eco.stage import EcoSetup
 from iptm.io import atomic_write_json, read_parquet
 
 log = logging.getLogger(__name__)
@@ -24,14 +23,14 @@ log = logging.getLogger(__name__)
 
 def _fuel(cfg: Mapping[str, Any], trip_label: str, drive: str, trace: pd.DataFrame) -> dict[str, float]:
     """Fuel of one trip with the rule-based baseline (Case I / II of the paper), raw and SOC-corrected."""
-    from iptm.run.config import run_config
+    from iptm.run.setup import run_setup
     from iptm.run.execute import execute_run
     from iptm.run.spec import RunSpec
 
     tr = pd.DataFrame({"t_s": trace["t_s"].to_numpy(float) - float(trace["t_s"].iloc[0]),
                        "pos_m": trace["pos_m"].to_numpy(float), "v_mps": trace["v_mps"].to_numpy(float)})
     spec = RunSpec(trip=trip_label, drive=drive, controller="rule")  # type: ignore[arg-type]
-    r = execute_run(spec, run_config(spec, cfg), tr)
+    r = execute_run(run_setup(spec, cfg), tr)
     return {"fuel_g": float(r.summary["fuel_g"]), "fuel_corr_g": float(r.summary["fuel_corr_g"])}
 
 
@@ -39,7 +38,7 @@ COMPARISON_METRICS = ("travel_time_s", "stops_per_trip", "traction_kj", "fuel_co
                       "slow_not_queued_s")
 
 
-def comparison_tables(plant_cfg: Mapping[str, Any], traffic: Mapping, eco: Mapping,
+def comparison_tables(setup: EcoSetup, plant_cfg: Mapping[str, Any],
                       runs: Mapping[str, Mapping[str, str]], egos: Sequence[Mapping[str, str]],
                       route_length_m: float, out_csv: Path | str, out_queue_csv: Path | str,
                       out_json: Path | str) -> pd.DataFrame:
@@ -47,14 +46,17 @@ def comparison_tables(plant_cfg: Mapping[str, Any], traffic: Mapping, eco: Mappi
     ego (normal vs eco): travel time, stops, traction energy, fuel with the rule-based baseline
     (Cases I / II), cut-ins and slow time while not queued, with the savings against no planning;
     the fleet rows take the vehicles whose trips are complete in every mode. Queue-estimator error
-    per run. ``plant_cfg`` holds the groups a rule-based run needs (vehicle, conditions,
-    constraints, plant, baseline); ``runs[mode]`` has keys trajectories, summary, queue_est,
-    queue_xml, observations; each ``egos`` item has ego_json, trip_normal, trip_eco, summary."""
+    per run. ``setup``: the traffic, eco and vehicle groups; ``plant_cfg`` holds the groups a
+    rule-based run needs (vehicle, conditions, constraints, plant, baseline), which
+    :func:`iptm.run.setup.run_setup` makes each run's typed config of; ``runs[mode]`` has keys
+    trajectories, summary, queue_est, queue_xml, observations; each ``egos`` item has ego_json,
+    trip_normal, trip_eco, summary."""
     from iptm.eco.following import count_cutins, slow_not_queued
     from iptm.io import atomic_write_text
 
-    vp = validate_group("vehicle", plant_cfg["vehicle"])
-    tcfg, ecfg = _models(traffic, eco)
+    tcfg, ecfg, vp = setup.traffic, setup.eco, setup.vehicle
+    if vp is None:
+        raise ValueError("comparison_tables: the eco setup has no vehicle group")
     cf, m = tcfg.car_following, ecfg.metrics
     per_mode: dict[str, pd.DataFrame] = {}
     qrows, summ = [], {}

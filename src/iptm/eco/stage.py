@@ -3,24 +3,33 @@ from __future__ import annotations
 
 import json
 import logging
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
 import numpy as np
 import pandas as pd
 
-from iptm.config.schema import validate_group
+from iptm.config.schema import Groups
+from iptm.eco.config import EcoConfig
 from iptm.eco.experiments import run_ego, run_mode
 from iptm.io import atomic_write_json, atomic_write_parquet, read_parquet
+from iptm.traffic.config import TrafficConfig
+from iptm.vehicle.params import VehicleParams
 
 log = logging.getLogger(__name__)
 
 
-def _models(traffic: Mapping, eco: Mapping):
-    return validate_group("traffic", traffic), validate_group("eco", eco)
+@dataclass(frozen=True)
+class EcoSetup(Groups):
+    """The eco stage's typed config, built once by its script (``EcoSetup.from_config(sm.params)``):
+    the corridor's traffic and the eco-driving settings; the vehicle for the following report."""
+    traffic: TrafficConfig
+    eco: EcoConfig
+    vehicle: VehicleParams | None = None
 
 
-def compare_run(traffic: Mapping, eco: Mapping, mode: str, network_dir: Path | str,
+def compare_run(setup: EcoSetup, mode: str, network_dir: Path | str,
                 signals_json: Path | str, out_traj: Path | str, out_summary: Path | str,
                 out_queue_est: Path | str, out_queue_xml: Path | str,
                 sumo_log: Path | str | None = None,
@@ -28,7 +37,7 @@ def compare_run(traffic: Mapping, eco: Mapping, mode: str, network_dir: Path | s
                 out_leader: Path | str | None = None) -> dict[str, Any]:
     """One run of the GLOSA comparison (mode normal / glosa / eco) with the queue estimator
     logging alongside SUMO's --queue-output and the eco-tagged vehicles observed."""
-    tcfg, ecfg = _models(traffic, eco)
+    tcfg, ecfg = setup.traffic, setup.eco
     signals = json.loads(Path(signals_json).read_text())
     Path(out_queue_xml).parent.mkdir(parents=True, exist_ok=True)
     tmp_xml = Path(str(out_queue_xml) + ".part.xml")
@@ -46,10 +55,10 @@ def compare_run(traffic: Mapping, eco: Mapping, mode: str, network_dir: Path | s
     return res.summary
 
 
-def ego(traffic: Mapping, eco: Mapping, network_dir: Path | str, signals_json: Path | str,
+def ego(setup: EcoSetup, network_dir: Path | str, signals_json: Path | str,
         ego_json: Path | str, out_trip: Path | str, out_plans: Path | str, out_summary: Path | str,
         sumo_log: Path | str | None = None) -> dict[str, Any]:
-    tcfg, ecfg = _models(traffic, eco)
+    tcfg, ecfg = setup.traffic, setup.eco
     signals = json.loads(Path(signals_json).read_text())
     e = json.loads(Path(ego_json).read_text())
     trip, plans, summary = run_ego(tcfg, network_dir, signals, ecfg, str(e["veh_id"]),
@@ -86,7 +95,7 @@ def leader_error_table(checks: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def following_report(traffic: Mapping, eco: Mapping, vehicle: Mapping, obs_eco: Path | str,
+def following_report(setup: EcoSetup, obs_eco: Path | str,
                      obs_normal: Path | str, leader_checks: Path | str, traj_eco: Path | str,
                      traj_normal: Path | str, route_length_m: float, egos: Sequence[Mapping[str, str]],
                      out_csv: Path | str, out_ego_csv: Path | str, out_leader_csv: Path | str) -> pd.DataFrame:
@@ -100,8 +109,10 @@ def following_report(traffic: Mapping, eco: Mapping, vehicle: Mapping, obs_eco: 
     from iptm.eco.following import HORIZONS, following_table, smoothness
     from iptm.io import atomic_write_text
 
-    tcfg, ecfg = _models(traffic, eco)
-    vp = validate_group("vehicle", vehicle)
+    tcfg, ecfg, vp = setup.traffic, setup.eco, setup.vehicle
+    if vp is None:
+        raise ValueError("following_report: the eco setup has no vehicle group (EcoSetup.from_config "
+                         "of a config with traffic, eco and vehicle)")
     tab = following_table(read_parquet(obs_eco), read_parquet(obs_normal), read_parquet(traj_eco),
                           read_parquet(traj_normal), vp, tcfg.car_following, ecfg.metrics, route_length_m)
     atomic_write_text(tab.to_csv(index=False, float_format="%.4g"), out_csv)

@@ -19,7 +19,8 @@ from typing import Any, Iterable, Mapping
 import numpy as np
 import pandas as pd
 
-from iptm.config import validate_group
+from iptm.optimum.config import DPConfig
+from iptm.sim import PlantSetup
 
 CONVERGENCE_COLUMNS = ["trip", "drive", "level", "refine", "grid", "controls_max", "value0_g", "policy_value_g",
                        "value_gap_g", "fuel_g", "fuel_corr_g", "soc_end", "dfuel_pct", "dfuel_corr_pct",
@@ -28,19 +29,19 @@ STAT_KEYS = ("dp_grid_soc", "dp_grid_t_cl", "dp_grid_t_cat", "dp_controls_max", 
              "dp_policy_value_g", "dp_solve_cpu_s", "dp_peak_rss_mb", "dp_refine")
 
 
-def refined_run(cfg: Mapping[str, Any], v_mps, refine: float) -> dict[str, Any]:
+def refined_run(setup: PlantSetup, dp: DPConfig, v_mps, refine: float) -> dict[str, Any]:
     """The DP of one trip at ``dp.refine`` x ``refine``, its policy on the plant: the summary keys
     the convergence table needs (the same as a ``-dp`` run's summary)."""
     from iptm.optimum.dp import DPPolicy, DPProblem
     from iptm.sim.plant import simulate
 
-    g = {k: validate_group(k, cfg[k]) for k in ("vehicle", "conditions", "constraints", "plant")}
-    dp = validate_group("dp", {**dict(cfg["dp"]), "refine": float(cfg["dp"]["refine"]) * refine})
+    # the refined grid's settings, validated as the config's (a refine out of range is an error)
+    dp = DPConfig.model_validate({**dp.model_dump(), "refine": dp.refine * refine})
     c0 = time.process_time()
-    pb = DPProblem(g["vehicle"], g["conditions"], g["constraints"], g["plant"], dp, np.asarray(v_mps, float))
+    pb = DPProblem(setup.vehicle, setup.conditions, setup.constraints, setup.plant, dp, np.asarray(v_mps, float))
     sol = pb.solve()
-    res = simulate(g["vehicle"], np.asarray(v_mps, float), g["conditions"], g["constraints"], DPPolicy(pb, sol),
-                   g["plant"])
+    res = simulate(setup.vehicle, np.asarray(v_mps, float), setup.conditions, setup.constraints, DPPolicy(pb, sol),
+                   setup.plant)
     out = {k: sol.stats[k] for k in STAT_KEYS}
     out.update(fuel_g=res.summary["fuel_g"], fuel_corr_g=res.summary["fuel_corr_g"], soc_end=res.summary["soc_end"],
                violations=res.summary["violations"], total_cpu_s=time.process_time() - c0,

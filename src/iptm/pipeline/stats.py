@@ -20,53 +20,23 @@ of every bin (equal egos per bin, so its mean is the mean of the bin means).
 """
 from __future__ import annotations
 
-from typing import Any, Literal, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Sequence
 
 import numpy as np
 import pandas as pd
-from pydantic import Field, model_validator
+from scipy import stats as sps
 
-from iptm.config.schema import Strict, validate_group
-from iptm.run.sweep import case_run, condition_tags, horizons, sweep_trips
-from iptm.run.config import conditions_for
+from iptm.config.schema import ConfigError
+from iptm.pipeline.stats_config import Saving, StatsConfig
+from iptm.run.config import tagged_conditions
+from iptm.run.sweep import SweepSetup, case_run, condition_tags, horizons, sweep_trips
 from iptm.report.tables import BASIS_COLUMN, fuel_basis
 
 TRIP_COLUMNS = ["saving", "case", "ref", "h_r", "tag", "bin", "trip", "saving_pct", "basis"]
 STATS_COLUMNS = ["saving", "h_r", "scope", "n", "mean_pct", "std_pct", "ci_lo_pct", "ci_hi_pct",
                  "level", "method", "paper_pct", "basis"]
 COND_COLUMNS = ["saving", "h_r", "tag", "t_amb_c", "start", "heating", "bin", "n", "saving_pct", "basis"]
-
-
-class PaperValue(Strict):
-    bin: int = Field(ge=1, le=10)
-    pct: float
-
-
-class Saving(Strict):
-    name: str = Field(min_length=1)
-    case: str
-    ref: str
-    paper: list[PaperValue] = Field(default_factory=list)
-    paper_mean_pct: float | None = None
-
-
-class Bootstrap(Strict):
-    n_resamples: int = Field(ge=100)
-    seed: int = Field(ge=0)
-
-
-class StatsConfig(Strict):
-    level: float = Field(gt=0, lt=1)
-    method: Literal["t", "bootstrap"]
-    bootstrap: Bootstrap
-    savings: list[Saving] = Field(min_length=1)
-
-    @model_validator(mode="after")
-    def _names(self):
-        names = [s.name for s in self.savings]
-        if len(set(names)) != len(names):
-            raise ValueError(f"savings names {names} must be unique")
-        return self
 
 
 def mean_ci(x: Sequence[float], level: float = 0.95, method: str = "t", n_resamples: int = 10000,
@@ -87,9 +57,6 @@ def mean_ci(x: Sequence[float], level: float = 0.95, method: str = "t", n_resamp
         return mean, float("nan"), float("nan"), float("nan")
     sd = float(a.std(ddof=1))
     if method == "t":
-        # scipy.stats here, not at the top: this module holds the stats group's schema, which
-        # every Snakemake start imports to validate the config, and scipy.stats costs it ~1 s
-        from scipy import stats as sps
         half = float(sps.t.ppf(0.5 + level / 2, n - 1)) * sd / np.sqrt(n)
         return mean, sd, mean - half, mean + half
     if method == "bootstrap":
@@ -100,33 +67,39 @@ def mean_ci(x: Sequence[float], level: float = 0.95, method: str = "t", n_resamp
     raise ValueError(f"stats.method={method!r}; allowed: t, bootstrap")
 
 
-def _pair_horizons(cfg: Mapping[str, Any], s: Saving) -> list[int]:
+@dataclass(frozen=True, kw_only=True)
+class StatsSetup(SweepSetup):
+    """The statistics' typed config: the sweep's (:class:`iptm.run.sweep.SweepSetup`) and the stats
+    group, built once by the script (``StatsSetup.from_config(params.cfg)``)."""
+    stats: StatsConfig
+
+
+def _pair_horizons(st: StatsSetup, s: Saving) -> list[int]:
     """H_r values of a saving: the sweep's horizons when either case has a preview, else [0]."""
-    cases = cfg["case"]["cases"]
-    if cases[s.case]["preview"] == "none" and cases[s.ref]["preview"] == "none":
+    cases = st.case.cases
+    if cases[s.case].preview == "none" and cases[s.ref].preview == "none":
         return [0]
-    return horizons(cfg)
+    return horizons(st)
 
 
-def trip_savings(summary: pd.DataFrame, cfg: Mapping[str, Any], soc_tol: float = 0.01) -> pd.DataFrame:
+def trip_savings(summary: pd.DataFrame, st: StatsSetup, soc_tol: float = 0.01) -> pd.DataFrame:
     """One row per saving, ego trip, condition and H_r whose two runs are in ``summary``, on the
     pair's fuel basis (``soc_tol``: conf/tolerances.yaml scoring.raw_fuel_soc_end_rel)."""
-    scfg: StatsConfig = validate_group("stats", cfg["stats"])
-    cases = validate_group("case", cfg["case"]).cases
+    scfg, cases = st.stats, st.case.cases
     runs = summary.set_index("run_id")
-    bins = set(validate_group("sweep", cfg["sweep"]).bins)
-    trips = [t for t in sweep_trips(cfg) if t.bin in bins]
+    bins = set(st.sweep.bins)
+    trips = [t for t in sweep_trips(st) if t.bin in bins]
     rows = []
     for s in scfg.savings:
         for name in (s.case, s.ref):
             if name not in cases:
                 raise ValueError(f"stats.savings {s.name!r}: case {name!r} is not in the case catalogue; "
                                  f"allowed: {', '.join(cases)}")
-        for h in _pair_horizons(cfg, s):
-            for tag in condition_tags(cfg):
+        for h in _pair_horizons(st, s):
+            for tag in condition_tags(st):
                 for t in trips:
-                    a = case_run(cfg, s.case, t.label, max(h, 1), tag).run_id
-                    r = case_run(cfg, s.ref, t.label, max(h, 1), tag).run_id
+                    a = case_run(st, s.case, t.label, max(h, 1), tag).run_id
+                    r = case_run(st, s.ref, t.label, max(h, 1), tag).run_id
                     if a in runs.index and r in runs.index:
                         basis = fuel_basis(runs, (a, r), soc_tol)
                         fa, fr = (float(runs.loc[x, BASIS_COLUMN[basis]]) for x in (a, r))
@@ -142,10 +115,9 @@ def basis_text(bases: pd.Series) -> str:
     return "raw" if k == 0 else "corrected" if k == n else f"raw, {k} of {n} corrected"
 
 
-def savings_stats(trip_df: pd.DataFrame, cfg: Mapping[str, Any]) -> pd.DataFrame:
+def savings_stats(trip_df: pd.DataFrame, scfg: StatsConfig) -> pd.DataFrame:
     """Mean and CI per saving, H_r and bin, and over all trips (scope ``all``), at the base
     conditions (untagged runs)."""
-    scfg: StatsConfig = validate_group("stats", cfg["stats"])
     paper = {s.name: ({p.bin: p.pct for p in s.paper}, s.paper_mean_pct) for s in scfg.savings}
     base = trip_df[trip_df["tag"].fillna("") == ""]
     rows = []
@@ -164,14 +136,16 @@ def savings_stats(trip_df: pd.DataFrame, cfg: Mapping[str, Any]) -> pd.DataFrame
     return pd.DataFrame(rows, columns=STATS_COLUMNS)
 
 
-def conditions_table(trip_df: pd.DataFrame, cfg: Mapping[str, Any]) -> pd.DataFrame:
+def conditions_table(trip_df: pd.DataFrame, s: SweepSetup) -> pd.DataFrame:
     """Mean saving per saving, H_r, condition and bin (the conditions sweep's figure)."""
-    sweep = validate_group("sweep", cfg["sweep"])
+    sweep, cond = s.sweep, s.conditions
+    if cond is None:
+        raise ConfigError("conditions_table: the sweep's config slice has no conditions group")
     meta: dict[str, tuple[float, str, bool]] = {}
-    base = conditions_for(cfg, None)
+    base = tagged_conditions(cond, sweep, None)
     base_start = "warm"
     for v in sweep.conditions:
-        c = conditions_for(cfg, v.tag)
+        c = tagged_conditions(cond, sweep, v.tag)
         key = "" if c == base else v.tag
         meta.setdefault(key, (c["t_amb_c"], v.start, bool(c["heating"])))
         if key == "":

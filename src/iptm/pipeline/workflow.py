@@ -27,7 +27,10 @@ import os
 import re
 from collections.abc import Iterable, Mapping
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:   # the Snakefile imports this module first: the sweep's types only for mypy
+    from iptm.run.sweep import SweepSetup
 
 _MODULE_STRING = re.compile(r"^(iptm(?:\.\w+)*)(?::\w+)?$")
 
@@ -206,33 +209,32 @@ def catalyst_trip(wildcards, drives: Mapping[str, Any], res: str) -> dict[str, s
     return {"trip": f"{res}/{trip}"} if trip else {}
 
 
-def run_rule_pattern(cfg: Mapping[str, Any]) -> str:
+def run_rule_pattern(s: SweepSetup) -> str:
     """The run ids of rule ``run``: the rule-based and MPC runs and those of the plug-in
     controllers of ``sweep.controllers`` (the DP and A-ECMS runs are rule ``optimum_run``'s)."""
-    from iptm.config import validate_group
-    from iptm.run.config import controller_entry
+    from iptm.run.config import catalogue_entry
 
     plain, with_preview = ["rule"], ["mpc"]
-    for name in validate_group("sweep", cfg["sweep"]).controllers:
+    for name in s.sweep.controllers:
         if name != "ecms":
-            (with_preview if controller_entry(cfg, name).preview else plain).append(name)
+            (with_preview if catalogue_entry(s.controllers, name).preview else plain).append(name)
     return (r"bin\d+(_q[0-9.]+)?-(normal|eco)-(" + "|".join(plain) + "|(" + "|".join(with_preview)
             + r")-(exact|estimated)-hr\d+)(-(warm|cold)_[mp][0-9.]+)?").replace("(mpc)-", "mpc-")
 
 
-def plugin_code(wildcards, cfg: Mapping[str, Any]) -> list[str]:
+def plugin_code(wildcards, s: SweepSetup) -> list[str]:
     """The source file of a plug-in controller's module (a user's package, outside the checkout:
     an absolute path), so that a change of it reruns its runs; none for the project's controllers,
     whose code is the run script's (``code``)."""
     import importlib.util
 
-    from iptm.run.config import controller_entry
+    from iptm.run.config import catalogue_entry
     from iptm.run.spec import CONTROLLERS, parse_run_id
 
     spec = parse_run_id(wildcards.run_id)
     if spec.controller in CONTROLLERS:
         return []
-    module = controller_entry(cfg, spec.controller).cls.partition(":")[0]
+    module = catalogue_entry(s.controllers, spec.controller).cls.partition(":")[0]
     if module.split(".")[0] == "iptm":
         return []
     try:
@@ -243,17 +245,17 @@ def plugin_code(wildcards, cfg: Mapping[str, Any]) -> list[str]:
 
 
 def run_inputs(wildcards, res: str, code: list[str], nlp: str | None = None,
-               cfg: Mapping[str, Any] | None = None) -> dict[str, Any]:
+               sweep: SweepSetup | None = None) -> dict[str, Any]:
     """The inputs of a run rule: the driven trip, the forecast of an estimated preview, the eco
     plans of an eco run with a preview, (``nlp``) the compiled NLPs an MPC run waits for, and
-    (``cfg``) a plug-in controller's module file."""
+    (``sweep``, its controller catalogue) a plug-in controller's module file."""
     from iptm.run.spec import parse_run_id
 
     spec = parse_run_id(wildcards.run_id)
     ego = f"{res}/ego/{spec.trip}"
     inp: dict[str, Any] = {"trip": f"{ego}/trip_{spec.drive}.parquet", "code": code}
-    if cfg is not None:
-        extra = plugin_code(wildcards, cfg)
+    if sweep is not None:
+        extra = plugin_code(wildcards, sweep)
         if extra:
             inp["code"] = [*code, *extra]
     if spec.preview == "estimated":
@@ -274,14 +276,13 @@ def run_params(wildcards, cfg: Mapping[str, Any]) -> dict[str, Any]:
     return run_config(parse_run_id(wildcards.run_id), cfg)
 
 
-def optimum_trips(cfg: Mapping[str, Any], runs: Iterable[Any], rep: Mapping[int, str]) -> list[tuple[str, str]]:
+def optimum_trips(s: SweepSetup, runs: Iterable[Any], rep: Mapping[int, str]) -> list[tuple[str, str]]:
     """(trip, drive) pairs that get a DP optimum and an A-ECMS run: every ego trip of the sweep's
     runs, or (``sweep.optimum: representative``) only each bin's representative ego's."""
-    from iptm.config import validate_group
     from iptm.traffic.ego import label_bin
 
     pairs = {(r.trip, r.drive) for r in runs}
-    if validate_group("sweep", cfg["sweep"]).optimum == "representative":
+    if s.sweep.optimum == "representative":
         pairs = {(t, d) for t, d in pairs if rep.get(label_bin(t) or 0) == t}
     return sorted(pairs)
 

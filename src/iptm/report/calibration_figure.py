@@ -7,8 +7,8 @@ import numpy as np
 import pandas as pd
 
 from iptm.report.style import plt
-from iptm.sim.calibration import (M_PER_MILE, CalibrationConfig, fastsim_bsfc_g_per_kwh,
-                                  ool_bsfc_g_per_kwh)
+from iptm.sim.calibration import M_PER_MILE, fastsim_bsfc_g_per_kwh, ool_bsfc_g_per_kwh
+from iptm.sim.calibration_config import CalibrationConfig
 from iptm.vehicle import models as m
 from iptm.vehicle.params import VehicleParams
 

@@ -17,7 +17,7 @@ from typing import Any, Callable, Iterable, Mapping
 import numpy as np
 import pandas as pd
 
-from iptm.run.sweep import case_run, horizons, sweep_trips, trip_bin
+from iptm.run.sweep import SweepSetup, case_run, horizons, sweep_trips, trip_bin
 from iptm.run.spec import parse_run_id
 
 SUMMARY_COLUMNS = ["run_id", "bin", "drive", "controller", "preview", "h_r", "fuel_g", "fuel_corr_g",
@@ -98,16 +98,15 @@ class Runs:
     ``h_r`` None is the sweep's shortest horizon (paper: 5 s), so that the claims are evaluated at
     the horizons the sweep ran."""
 
-    def __init__(self, summary: pd.DataFrame, cfg: Mapping[str, Any], soc_tol: float = 0.01):
+    def __init__(self, summary: pd.DataFrame, sweep: SweepSetup, soc_tol: float = 0.01):
         self.df = summary.set_index("run_id")
-        self.cfg = cfg
+        self.sweep = sweep
         self.soc_tol = soc_tol
         self.pairs: list[tuple[str, str, str, int, int, list[str]]] = []
         self.trips: dict[int, list[str]] = {}
-        if "ego" in cfg:
-            for t in sweep_trips(cfg):
-                self.trips.setdefault(t.bin, []).append(t.label)
-        self.h_r = horizons(cfg)[0] if "sweep" in cfg else 5
+        for t in sweep_trips(sweep):
+            self.trips.setdefault(t.bin, []).append(t.label)
+        self.h_r = horizons(sweep)[0]
 
     def _trips(self, bin_: int) -> list[str]:
         return self.trips.get(bin_, [f"bin{bin_}"])
@@ -116,7 +115,7 @@ class Runs:
         return self.h_r if h_r is None else h_r
 
     def trip_rid(self, case: str, trip: str, h_r: int | None = None) -> str:
-        rid = case_run(self.cfg, case, trip, self._h(h_r)).run_id
+        rid = case_run(self.sweep, case, trip, self._h(h_r)).run_id
         if rid not in self.df.index:
             raise KeyError(rid)
         return rid
@@ -353,13 +352,13 @@ CLAIMS: dict[str, ClaimFn] = {
     "R9": _mean_saving_in_band("IV", "I", "IV vs I"), "R10": _r10, "R11": _r11, "R12": _r12}
 
 
-def claims_table(summary: pd.DataFrame, cfg: Mapping[str, Any], tolerances: Mapping[str, Any],
+def claims_table(summary: pd.DataFrame, sweep: SweepSetup, tolerances: Mapping[str, Any],
                  catalyst_validation: pd.DataFrame | None = None) -> pd.DataFrame:
     """Every claim the runs at hand can evaluate. A claim whose runs are missing from the sweep is
     listed with verdict ``not run``; known misses (tolerances.yaml) get verdict ``miss`` like any
     other miss, and the check (``check``) tells them apart."""
     bins = sorted(int(b) for b in summary["bin"].unique())
-    runs = Runs(summary, cfg, raw_fuel_soc_tol(tolerances))
+    runs = Runs(summary, sweep, raw_fuel_soc_tol(tolerances))
     rows = []
     for cid, spec in tolerances["claims"].items():
         fn = CLAIMS.get(cid)

@@ -2,8 +2,9 @@
 (a controller's: the ``groups`` of its entry in the controller catalogue, ``controllers``,
 conf/controller/, plus the entry itself as group ``controller``; the DP's: ``DP_GROUPS``) and writes
 what its id sets into them (the condition of its tag, the H_r and solver variant). The rules pass it
-as their ``params`` (a change elsewhere does not rerun a run) and
-:func:`iptm.run.execute.execute_run` takes it; a run's ``config.yaml`` records it.
+as their ``params`` (a change elsewhere does not rerun a run), and a run's ``config.yaml`` records
+it. :class:`iptm.run.setup.RunSetup` is that config typed, built once from it;
+:func:`iptm.run.execute.execute_run` takes it.
 """
 from __future__ import annotations
 
@@ -13,8 +14,10 @@ from typing import Any, Callable, Mapping
 import yaml
 
 from iptm.config.schema import ConfigError, validate_group
-from iptm.control.plugin_config import ControllerEntry
+from iptm.control.plugin_config import ControllerCatalogue, ControllerEntry
 from iptm.run.spec import RunSpec
+from iptm.run.sweep_config import SweepConfig
+from iptm.sim.params import Conditions
 
 # The config groups of a DP run (the optimum, not a controller of the catalogue), in the order of
 # the params Snakemake recorded for the results (it compares the params' repr).
@@ -37,11 +40,22 @@ def controller_entry(cfg: Mapping[str, Any], name: str) -> ControllerEntry:
     """Entry ``name`` of the config's controller catalogue (``controllers``; a config slice
     without one: the project's entries, conf/controller/), or one error naming the entries."""
     raw = cfg["controllers"] if "controllers" in cfg else _project_entries()
-    catalogue = validate_group("controllers", raw).root
-    if name not in catalogue:
+    return catalogue_entry(validate_group("controllers", raw), name)
+
+
+def catalogue_entry(catalogue: ControllerCatalogue | None, name: str) -> ControllerEntry:
+    """Entry ``name`` of a controller catalogue (None: the project's entries, conf/controller/),
+    or one error naming the entries."""
+    entries = (catalogue if catalogue is not None else _project_catalogue()).root
+    if name not in entries:
         raise ConfigError(f"controller {name!r} is not in the controller catalogue (controllers, "
-                          f"conf/controller/); allowed: {', '.join(sorted(catalogue)) or 'none'}")
-    return catalogue[name]
+                          f"conf/controller/); allowed: {', '.join(sorted(entries)) or 'none'}")
+    return entries[name]
+
+
+@functools.lru_cache(maxsize=None)
+def _project_catalogue() -> ControllerCatalogue:
+    return validate_group("controllers", _project_entries())
 
 
 def run_groups(spec: RunSpec, cfg: Mapping[str, Any]) -> tuple[str, ...]:
@@ -60,24 +74,30 @@ def run_groups(spec: RunSpec, cfg: Mapping[str, Any]) -> tuple[str, ...]:
 def conditions_for(cfg: Mapping[str, Any], tag: str | None) -> dict[str, Any]:
     """The conditions group of the runs tagged ``tag`` with a condition of the config's conditions
     sweep (None: the config's own conditions)."""
-    base = validate_group("conditions", cfg["conditions"]).model_dump()
+    sweep = validate_group("sweep", cfg["sweep"]) if tag is not None and "sweep" in cfg else None
+    return tagged_conditions(validate_group("conditions", cfg["conditions"]), sweep, tag)
+
+
+def tagged_conditions(conditions: Conditions, sweep: SweepConfig | None, tag: str | None) -> dict[str, Any]:
+    """The conditions group (plain values) of the runs tagged ``tag`` with a condition of the
+    sweep's conditions (None: ``conditions`` itself)."""
+    base = conditions.model_dump()
     if tag is None:
         return base
-    if "sweep" not in cfg:
+    if sweep is None:
         raise ConfigError(f"run tag {tag!r} names a condition of a conditions sweep, but the config "
                           "has no sweep group; allowed: an untagged run, or a config with its sweep")
-    variants = validate_group("sweep", cfg["sweep"]).conditions
-    for v in variants:
+    for v in sweep.conditions:
         if v.tag == tag:
             out = dict(base, t_amb_c=v.t_amb_c)
             if v.start == "cold":
                 out.update(t_cl0_c=v.t_amb_c, t_cat0_c=v.t_amb_c)
             if v.heating is not None:
                 out["heating"] = v.heating
-            validate_group("conditions", out)
+            validate_group("conditions", out)   # a variant's conditions are valid conditions
             return out
-    raise ConfigError(f"run tag {tag!r} is not a condition of sweep {cfg['sweep']['name']!r}; allowed: "
-                      + ", ".join(v.tag for v in variants))
+    raise ConfigError(f"run tag {tag!r} is not a condition of sweep {sweep.name!r}; allowed: "
+                      + ", ".join(v.tag for v in sweep.conditions))
 
 
 def _mpc(spec: RunSpec, cfg: Mapping[str, Any]) -> dict[str, Any]:
@@ -106,3 +126,4 @@ def run_config(spec: RunSpec, cfg: Mapping[str, Any]) -> dict[str, Any]:
         raise ConfigError(f"run {spec.run_id}: config lacks groups {missing}; a {spec.controller} run "
                           f"reads {list(groups)}")
     return {g: _SET_BY_ID[g](spec, cfg) if g in _SET_BY_ID else cfg[g] for g in groups}
+

@@ -19,11 +19,11 @@ from typing import Any, Mapping
 import pandas as pd
 import yaml
 
-from iptm.config import validate_group
 from iptm.control.plugin_config import ControllerEntry
 from iptm.control.protocol import Controller, PlantLoop, RunContext, make_controller
 from iptm.io import atomic_write_json, atomic_write_parquet, atomic_write_text
 from iptm.run.config import DP_GROUPS
+from iptm.run.setup import RunSetup
 from iptm.run.spec import RunSpec
 from iptm.sim.plant import SimResult, simulate
 from iptm.vehicle import models as m
@@ -56,26 +56,18 @@ def _class_dt2(spec: RunSpec, entry: ControllerEntry, ctl: Controller, cfg: Mapp
     return int(fn(cfg))
 
 
-def execute_run(spec: RunSpec, cfg: Mapping[str, Any], trace: pd.DataFrame,
+def execute_run(run: RunSetup, trace: pd.DataFrame,
                 forecast: pd.DataFrame | None = None, eco_plans: pd.DataFrame | None = None,
                 out_dir: str | Path | None = None) -> RunResult:
     """Simulate one run on the plant and (if ``out_dir``) write its three files there.
 
-    ``cfg`` is the run's config, ``run_config(spec, composed_config)``: exactly the groups its
-    controller reads, as plain dicts, and (any run but the DP's) its controller's entry as group
-    ``controller`` (iptm.control.protocol). ``trace`` is the driven 1 Hz trace (``t_s, pos_m, v_mps``)."""
-    if spec.controller != "dp" and not isinstance(cfg.get("controller"), Mapping):
-        raise ValueError(f"run {spec.run_id}: config has no controller entry (groups {sorted(cfg)}): pass "
-                         "iptm.run.config.run_config(spec, cfg)")
-    entry = None if spec.controller == "dp" else ControllerEntry.model_validate(dict(cfg["controller"]))
+    ``run`` is the run's typed config, :class:`iptm.run.setup.RunSetup` (``run_setup(spec, cfg)``,
+    or ``RunSetup.of(spec, run_cfg)`` of a run config ``run_config(spec, cfg)``: exactly the groups
+    its controller reads, and (any run but the DP's) its controller's entry as group ``controller``,
+    iptm.control.protocol). ``trace`` is the driven 1 Hz trace (``t_s, pos_m, v_mps``)."""
+    spec, cfg, entry = run.spec, run.config, run.entry
+    vp, cond, cons, plant = run.plant.vehicle, run.plant.conditions, run.plant.constraints, run.plant.plant
     groups = DP_GROUPS if entry is None else (*entry.groups, "controller")
-    if sorted(cfg) != sorted(groups):
-        raise ValueError(f"run {spec.run_id}: config has groups {sorted(cfg)}; a {spec.controller} run "
-                         f"takes exactly {list(groups)}: pass iptm.run.config.run_config(spec, cfg)")
-    vp = validate_group("vehicle", cfg["vehicle"])
-    cond = validate_group("conditions", cfg["conditions"])
-    cons = validate_group("constraints", cfg["constraints"])
-    plant = validate_group("plant", cfg["plant"])
     for col in ("t_s", "v_mps"):
         if col not in trace.columns:
             raise ValueError(f"run {spec.run_id}: trace lacks column {col!r}; has {list(trace.columns)}")
@@ -88,7 +80,7 @@ def execute_run(spec: RunSpec, cfg: Mapping[str, Any], trace: pd.DataFrame,
     ctl: Controller | None = None
     if entry is None:
         from iptm.optimum.dp import DPPolicy, DPProblem
-        problem = DPProblem(vp, cond, cons, plant, validate_group("dp", cfg["dp"]), trace["v_mps"].to_numpy(float))
+        problem = DPProblem(vp, cond, cons, plant, run.models["dp"], trace["v_mps"].to_numpy(float))
         sol = problem.solve()
         extra_stats = sol.stats   # the policy adds its value to it while the plant runs it
         loop: Any = DPPolicy(problem, sol)
@@ -102,10 +94,10 @@ def execute_run(spec: RunSpec, cfg: Mapping[str, Any], trace: pd.DataFrame,
                                 spec.preview, forecast=forecast,  # type: ignore[arg-type]
                                 eco_plans=eco_plans if spec.drive == "eco" else None)
         ctl.reset(RunContext(spec.run_id, vp, cond, cons, plant, {g: cfg[g] for g in entry.groups}, trace,
-                             spec.drive, spec.preview, spec.h_r, pb))
+                             spec.drive, spec.preview, spec.h_r, pb, {g: run.models[g] for g in entry.groups}))
         loop = PlantLoop(ctl, pb)
     if "mpc" in resolved:   # the MPC's settings as it ran them (its schema's defaults filled in)
-        resolved["mpc"] = validate_group("mpc", cfg["mpc"]).model_dump()
+        resolved["mpc"] = run.models["mpc"].model_dump()
     res: SimResult = simulate(vp, trace["v_mps"].to_numpy(float), cond, cons, loop, plant)
     wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     summary = dict(res.summary)
