@@ -48,12 +48,12 @@ from :func:`iptm.sim.plant.resolve_arrays`).
 """
 from __future__ import annotations
 
-from typing import Any, Literal
+from typing import Any, Literal, NamedTuple
 
 import numpy as np
 from pydantic import Field
 
-from iptm.config.schema import Strict, validate_group
+from iptm.config.schema import Strict
 from iptm.sim.params import Conditions, Constraints, PlantSettings
 from iptm.sim.plant import Command, PlantState, advance, engine_outputs, resolve_arrays
 from iptm.vehicle import models as m
@@ -97,6 +97,37 @@ def default_equivalence_factor(p: VehicleParams) -> float:
     return 1.0 / (eta_best * p.electric.eta_path)
 
 
+class CandidateSteps(NamedTuple):
+    """Candidate engine requests stepped on the plant (:func:`step_candidates`): the resolved
+    commands (:func:`iptm.sim.plant.resolve_arrays`), their fuel rate (g/s), next states and the
+    battery's chemical power (W)."""
+    r: dict[str, Any]
+    fuel_gps: np.ndarray
+    soc: np.ndarray
+    t_cl_c: np.ndarray
+    t_cat_c: np.ndarray
+    p_chem_w: np.ndarray
+
+    def equivalent_fuel_g(self, s, dt_s: float, lhv_j_per_kg: float) -> np.ndarray:
+        """Each candidate's equivalent fuel over the step (g): fuel dt + s P_chem dt / LHV."""
+        return self.fuel_gps * dt_s + s * self.p_chem_w * dt_s / lhv_j_per_kg * 1e3
+
+
+def step_candidates(p: VehicleParams, plant: PlantSettings, pe: np.ndarray, on: np.ndarray, p_trac_w: float,
+                    p_aux_w: float, soc: float, t_cl_c: float, t_cat_c: float, v_mps: float, t_amb_c: float,
+                    heating: bool) -> CandidateSteps:
+    """Every candidate (engine power ``pe``, on/off ``on``) from one state through one plant step
+    (``plant``: its substeps, dt): the plant's switching and limits, its engine outputs, the
+    step, and the pack's chemical power at the step's start. The A-ECMS's step and its heat
+    prices evaluate candidates this one way."""
+    r = resolve_arrays(p, plant, pe, on, p_trac_w, p_aux_w, soc)
+    omega, tau, fuel = engine_outputs(p, r["p_eng_w"], r["engine_on"], t_cl_c)
+    (sn, cn, tn), _ = advance(p, plant, soc, t_cl_c, t_cat_c, r["p_eng_w"], r["p_bat_w"], r["engine_on"],
+                              fuel, omega, tau, v_mps, t_amb_c, heating)
+    p_chem = m.open_circuit_voltage_v(p, soc) * m.battery_current_a(p, soc, r["p_bat_w"])
+    return CandidateSteps(r, fuel, sn, cn, tn, p_chem)
+
+
 def idle_heat_cost_g_per_c(p: VehicleParams, plant: PlantSettings, t_amb_c: float, heating: bool,
                            t_cl_c: float, t_cat_c: float, soc: float) -> tuple[float, float]:
     """Fuel (g) an idling engine burns per degree it adds to the coolant and to the catalyst over
@@ -105,11 +136,9 @@ def idle_heat_cost_g_per_c(p: VehicleParams, plant: PlantSettings, t_amb_c: floa
     heat that state."""
     p_aux = float(m.aux_power_w(p, heating))
     pe, on = np.array([0.0, 0.0]), np.array([False, True])
-    r = resolve_arrays(p, plant, pe, on, 0.0, p_aux, soc)
-    omega, tau, fuel = engine_outputs(p, r["p_eng_w"], r["engine_on"], t_cl_c)
-    (_, cl, cat), _ = advance(p, plant, soc, t_cl_c, t_cat_c, r["p_eng_w"], r["p_bat_w"], r["engine_on"],
-                              fuel, omega, tau, 0.0, t_amb_c, heating)
-    g = float(fuel[1] * plant.dt_s)
+    c = step_candidates(p, plant, pe, on, 0.0, p_aux, soc, t_cl_c, t_cat_c, 0.0, t_amb_c, heating)
+    cl, cat = c.t_cl_c, c.t_cat_c
+    g = float(c.fuel_gps[1] * plant.dt_s)
     d_cl, d_cat = float(cl[1] - cl[0]), float(cat[1] - cat[0])
     return (g / d_cl if d_cl > 0 else float("inf")), (g / d_cat if d_cat > 0 else float("inf"))
 
@@ -130,12 +159,9 @@ def engine_heat_cost_g_per_c(p: VehicleParams, plant: PlantSettings, t_amb_c: fl
     n = int(np.ceil(top / p_eng_step_w))
     pe = np.concatenate([[0.0], np.linspace(0.0, top, n + 1)])
     on = np.concatenate([[False], np.ones(n + 1, bool)])
-    r = resolve_arrays(p, plant, pe, on, 0.0, p_aux, soc)
-    omega, tau, fuel = engine_outputs(p, r["p_eng_w"], r["engine_on"], t_cl_c)
-    (_, cl, cat), _ = advance(p, plant, soc, t_cl_c, t_cat_c, r["p_eng_w"], r["p_bat_w"], r["engine_on"],
-                              fuel, omega, tau, 0.0, t_amb_c, heating)
-    p_chem = m.open_circuit_voltage_v(p, soc) * m.battery_current_a(p, soc, r["p_bat_w"])
-    j = fuel * plant.dt_s + s * p_chem * plant.dt_s / p.engine.lhv_j_per_kg * 1e3
+    c = step_candidates(p, plant, pe, on, 0.0, p_aux, soc, t_cl_c, t_cat_c, 0.0, t_amb_c, heating)
+    cl, cat = c.t_cl_c, c.t_cat_c
+    j = c.equivalent_fuel_g(s, plant.dt_s, p.engine.lhv_j_per_kg)
     j = np.where(np.isfinite(j), j, np.inf)
     i = 1 + int(np.argmin(j[1:]))
     dj = max(float(j[i] - j[0]), 0.0)
@@ -244,15 +270,13 @@ class ECMSController:
         self._cl_latched |= st.t_cl_c >= c.t_cl_min_c - 1e-9
         self._cat_latched |= st.t_cat_c >= c.t_cat_min_c - 1e-9
         pe, on = self.candidates(st.p_trac_w + st.p_aux_w)
-        r = resolve_arrays(p, self.plant, pe, on, st.p_trac_w, st.p_aux_w, st.soc)
-        omega, tau, fuel = engine_outputs(p, r["p_eng_w"], r["engine_on"], st.t_cl_c)
-        p_bat = r["p_bat_w"]
-        (sn, cn, tn), _ = advance(p, self._predict, st.soc, st.t_cl_c, st.t_cat_c, r["p_eng_w"], p_bat,
-                                  r["engine_on"], fuel, omega, tau, st.v_mps, st.t_amb_c, self.heating)
-        p_chem = m.open_circuit_voltage_v(p, st.soc) * m.battery_current_a(p, st.soc, p_bat)
+        # stepped with the one-substep prediction (resolve_arrays reads no plant setting)
+        cs = step_candidates(p, self._predict, pe, on, st.p_trac_w, st.p_aux_w, st.soc, st.t_cl_c, st.t_cat_c,
+                             st.v_mps, st.t_amb_c, self.heating)
+        sn, cn, tn = cs.soc, cs.t_cl_c, cs.t_cat_c
         w_cl, w_cat = self.heat_weights(st.t_cl_c, st.t_cat_c, st.pos_m)
         s_u = self.step_factors(st.soc, sn) if self.prm.price_at_midpoint else s
-        j = (fuel * dt + s_u * p_chem * dt / p.engine.lhv_j_per_kg * 1e3
+        j = (cs.equivalent_fuel_g(s_u, dt, p.engine.lhv_j_per_kg)
              - w_cl * (cn - st.t_cl_c) - w_cat * (tn - st.t_cat_c))
         j = np.where(np.isfinite(j), j, np.inf)
         # the MPC's limits on the next state (floors once reached), with its back-off and penalties
@@ -278,7 +302,7 @@ class ECMSPlugin:
 
     def reset(self, run: Any) -> None:   # an iptm.control.protocol.RunContext (not imported: a
         # rule that imports this module does not depend on the run floor's types)
-        self.ctl = ECMSController.for_trip(validate_group("ecms", run.config["ecms"]), run.vehicle, run.plant,
+        self.ctl = ECMSController.for_trip(run.models["ecms"], run.vehicle, run.plant,
                                            run.constraints, run.conditions, run.trace["v_mps"].to_numpy(float))
 
     def step(self, state: PlantState, preview: Any = None) -> Command:
