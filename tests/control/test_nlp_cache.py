@@ -171,8 +171,9 @@ def test_gap_against_a_hand_made_optimum(vehicle):
 
 
 def _groups(overrides):
+    from iptm.control.nlp_compile import CompileSetup
     cfg = load_config(overrides)
-    return {g: cfg[g] for g in ("vehicle", "constraints", "plant", "baseline", "mpc")}, cfg["conditions"]
+    return CompileSetup.from_config(cfg), validate_group("conditions", cfg["conditions"])
 
 
 def test_compile_ahead_covers_every_shorter_trip_and_compiles_once(tmp_path, caplog):

@@ -2,7 +2,8 @@
 traffic simulation; a report of what was compiled, found in the cache, or why nothing was)."""
 import json
 
-from iptm.control.nlp_compile import compile_ahead
+from iptm.control.nlp_compile import CompileSetup, compile_ahead
+from iptm.config import validate_group
 from iptm.io import atomic_write_text
 from iptm.pipeline.script import mock_snakemake, setup_logging
 
@@ -11,7 +12,8 @@ if "snakemake" not in globals():  # run on its own: python workflow/scripts/mpc_
 
 sm = snakemake
 log = setup_logging(sm)
-report = compile_ahead(sm.params.cfg, [(int(h), c, pv) for h, c, pv in sm.params.variants])
+report = compile_ahead(CompileSetup.from_config(sm.params.cfg),
+                       [(int(h), validate_group("conditions", c), pv) for h, c, pv in sm.params.variants])
 atomic_write_text(json.dumps(report, indent=1, sort_keys=True), sm.output.report)
 log.info("mpc_compile: %s, %d NLP structures (%d compiled now)", report["status"], len(report["structures"]),
          sum(s["compiled_now"] for s in report["structures"]))

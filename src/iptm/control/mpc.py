@@ -31,7 +31,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from iptm.config.schema import validate_group
 from iptm.control.mpc_config import MPCConfig
 from iptm.control.mpc_nlp import NLPBuilder, StageNLP, capacities, solver_status
 from iptm.control.mpc_stage import NSP, NX, X_SCALE
@@ -398,17 +397,17 @@ class MPCPlugin:
         self.ctl: MPCController | None = None
 
     @staticmethod
-    def preview_dt2_s(config) -> int:
-        """The preview's long stage: the one the MPC's long grid needs (mpc.long_grid)."""
-        return int(round(validate_group("mpc", config["mpc"]).preview_dt2_s))
+    def preview_dt2_s(models) -> int:
+        """The preview's long stage: the one the MPC's long grid needs (the run's mpc.long_grid)."""
+        return int(round(models["mpc"].preview_dt2_s))
 
     def reset(self, run) -> None:   # an iptm.control.protocol.RunContext
-        mcfg: MPCConfig = validate_group("mpc", run.config["mpc"])
+        mcfg: MPCConfig = run.models["mpc"]
         if mcfg.h_r != run.h_r:
             raise ValueError(f"run {run.run_id}: mpc.h_r = {mcfg.h_r} differs from the run's H_r = {run.h_r} "
                              "(run_config writes it): pass iptm.run.config.run_config(spec, cfg)")
         self.ctl = MPCController(run.vehicle, run.conditions, run.constraints, run.plant, mcfg, run.preview,
-                                 validate_group("baseline", run.config["baseline"]))
+                                 run.models["baseline"])
 
     def step(self, state: PlantState, preview: Preview | None) -> Command:
         assert self.ctl is not None, "reset(run) first"

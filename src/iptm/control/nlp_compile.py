@@ -21,13 +21,18 @@ import logging
 import os
 import shutil
 import time
-from typing import Any, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any, Sequence
 
 import numpy as np
 import pandas as pd
 
-from iptm.config import validate_group
+from iptm.config.schema import Groups
+from iptm.control.mpc_config import MPCConfig
+from iptm.control.rule_based import RuleBasedParams
+from iptm.sim.params import Conditions, Constraints, PlantSettings
 from iptm.vehicle import models as m
+from iptm.vehicle.params import VehicleParams
 
 log = logging.getLogger(__name__)
 
@@ -38,32 +43,40 @@ def synthetic_trace(duration_s: int, v_mps: float = 10.0) -> pd.DataFrame:
     return pd.DataFrame({"t_s": t, "pos_m": v_mps * t, "v_mps": np.full(len(t), v_mps)})
 
 
-def controller_for(groups: Mapping[str, Any], conditions: Mapping[str, Any], h_r: int, trace: pd.DataFrame,
+@dataclass(frozen=True)
+class CompileSetup(Groups):
+    """The config groups an MPC's NLPs are built from, besides the run's conditions and H_r (the
+    ``mpc_compile`` rule's params)."""
+    vehicle: VehicleParams
+    constraints: Constraints
+    plant: PlantSettings
+    baseline: RuleBasedParams
+    mpc: MPCConfig
+
+
+def controller_for(setup: CompileSetup, cond: Conditions, h_r: int, trace: pd.DataFrame,
                    preview: str = "exact"):
     """The MPC controller a run with these config groups, conditions, horizon and preview kind
     builds (its NLPs); an estimated preview gets the trace itself as its forecast."""
     from iptm.control.mpc import MPCController
     from iptm.forecast.preview import PreviewBuilder
-    vp = validate_group("vehicle", groups["vehicle"])
-    cond = validate_group("conditions", conditions)
-    mcfg = validate_group("mpc", {**dict(groups["mpc"]), "h_r": int(h_r)})
+    vp = setup.vehicle
+    # the run's H_r, as iptm.run.config.run_config writes it (validated: h_r's bounds)
+    mcfg = MPCConfig.model_validate({**setup.mpc.model_dump(), "h_r": int(h_r)})
     fc = None
     if preview == "estimated":
         fc = pd.DataFrame({"t_rel_s": trace.t_s - trace.t_s.iloc[0], "v_mean_mps": trace.v_mps})
     pb = PreviewBuilder(vp, trace, mcfg.h_r, mcfg.preview_dt2_s, float(m.aux_power_w(vp, cond.heating)),
                         preview, forecast=fc)  # type: ignore[arg-type]
-    return MPCController(vp, cond, validate_group("constraints", groups["constraints"]),
-                         validate_group("plant", groups["plant"]), mcfg, pb,
-                         validate_group("baseline", groups["baseline"]))
+    return MPCController(vp, cond, setup.constraints, setup.plant, mcfg, pb, setup.baseline)
 
 
-def compile_ahead(groups: Mapping[str, Any], variants: Sequence[tuple[int, Mapping[str, Any], str]]) -> dict[str, Any]:
-    """Compile every NLP structure of the runs ``variants`` = [(H_r, conditions group, preview
-    kind), ...] that the cache lacks (the preview kind can set the stage models,
+def compile_ahead(setup: CompileSetup, variants: Sequence[tuple[int, Conditions, str]]) -> dict[str, Any]:
+    """Compile every NLP structure of the runs ``variants`` = [(H_r, conditions, preview kind),
+    ...] that the cache lacks (the preview kind can set the stage models,
     ``mpc.hull_long_stages``). Returns a report: compiler, cache folder, and per structure its key,
     stages, whether it was compiled now or found in the cache."""
-    mcfg = validate_group("mpc", groups["mpc"])
-    cc = mcfg.compile
+    cc = setup.mpc.compile
     report: dict[str, Any] = {"mode": cc.mode, "compiler": cc.compiler, "flags": list(cc.flags),
                               "ahead_trip_s": cc.ahead_trip_s, "structures": []}
     if cc.mode != "cached":
@@ -82,7 +95,7 @@ def compile_ahead(groups: Mapping[str, Any], variants: Sequence[tuple[int, Mappi
     t0 = time.perf_counter()
     seen: set[str] = set()
     for h_r, cond, preview in variants:
-        ctl = controller_for(groups, cond, h_r, trace, preview)
+        ctl = controller_for(setup, cond, h_r, trace, preview)
         before = {n.key: n.compiled for n in ctl.nlps.values()}
         sec = ctl.compile_missing()
         for n in ctl.nlps.values():
@@ -90,10 +103,10 @@ def compile_ahead(groups: Mapping[str, Any], variants: Sequence[tuple[int, Mappi
                 continue
             seen.add(n.key)
             report["structures"].append({"key": n.key, "h_r": int(h_r), "preview": preview, "stages": n.n,
-                                         "t_amb_c": cond["t_amb_c"], "heating": cond["heating"],
+                                         "t_amb_c": cond.t_amb_c, "heating": cond.heating,
                                          "compiled_now": not before[n.key]})
         log.info("H_r %d, %s preview, T_amb %.1f C: %d NLPs (%d found in the cache, %d compiled in %.1f s)", h_r,
-                 preview, cond["t_amb_c"], len(before), sum(before.values()), sum(not v for v in before.values()), sec)
+                 preview, cond.t_amb_c, len(before), sum(before.values()), sum(not v for v in before.values()), sec)
     report["cache_dir"] = str(ctl.cache_dir) if variants else None
     report["seconds"] = time.perf_counter() - t0
     report["status"] = "compiled"

@@ -20,7 +20,8 @@ class ControllerEntry(Strict):
     cls: str = Field(alias="class", pattern=_CLASS_PATH)   # package.module:Class
     preview: bool = False           # takes the multi-range preview: its run ids carry preview and H_r
     preview_dt2_s: int | None = Field(default=None, ge=1)   # long-range stage of that preview (s);
-    # None: the class's own ``preview_dt2_s(run_config)`` says (the MPC's follows its long grid)
+    # None: the class's own ``preview_dt2_s(models)`` says, given the run's typed groups (the MPC's
+    # follows its long grid)
     groups: list[str] = Field(default_factory=lambda: list(PLANT_GROUPS))   # config groups its runs read
     params: dict[str, Any] = Field(default_factory=dict)   # keyword arguments of Class(...)
 

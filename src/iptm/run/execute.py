@@ -47,13 +47,14 @@ class RunResult:
     config: dict[str, Any]
 
 
-def _class_dt2(spec: RunSpec, entry: ControllerEntry, ctl: Controller, cfg: Mapping[str, Any]) -> int:
-    """The preview's long stage of a controller whose entry leaves it to the class."""
+def _class_dt2(spec: RunSpec, entry: ControllerEntry, ctl: Controller, models: Mapping[str, Any]) -> int:
+    """The preview's long stage of a controller whose entry leaves it to the class (its
+    ``preview_dt2_s(models)``, given the run's typed groups)."""
     fn = getattr(ctl, "preview_dt2_s", None)
     if not callable(fn):
         raise ValueError(f"run {spec.run_id}: controllers.{spec.controller}.preview_dt2_s is null and "
-                         f"{entry.cls} has no preview_dt2_s(config); allowed: an integer >= 1 s in the entry")
-    return int(fn(cfg))
+                         f"{entry.cls} has no preview_dt2_s(models); allowed: an integer >= 1 s in the entry")
+    return int(fn(models))
 
 
 def execute_run(run: RunSetup, trace: pd.DataFrame,
@@ -89,7 +90,7 @@ def execute_run(run: RunSetup, trace: pd.DataFrame,
         pb = None
         if entry.preview:
             from iptm.forecast.preview import PreviewBuilder
-            dt2 = entry.preview_dt2_s if entry.preview_dt2_s is not None else _class_dt2(spec, entry, ctl, cfg)
+            dt2 = entry.preview_dt2_s if entry.preview_dt2_s is not None else _class_dt2(spec, entry, ctl, run.models)
             pb = PreviewBuilder(vp, trace, int(spec.h_r), dt2, float(m.aux_power_w(vp, cond.heating)),  # type: ignore[arg-type]
                                 spec.preview, forecast=forecast,  # type: ignore[arg-type]
                                 eco_plans=eco_plans if spec.drive == "eco" else None)
