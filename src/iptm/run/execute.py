@@ -36,7 +36,7 @@ log = logging.getLogger(__name__)
 # (iptm.pipeline.workflow) follows module strings. tests/run/test_plugin.py checks they agree.
 BUILTIN_CONTROLLERS = {"rule": "iptm.control.rule_based:RuleBasedPlugin",
                        "ecms": "iptm.control.ecms:ECMSPlugin",
-                       "mpc": "iptm.control.mpc:MPCPlugin"}
+                       "mpc": "iptm.control.mpc_plugin:MPCPlugin"}
 
 
 @dataclass
