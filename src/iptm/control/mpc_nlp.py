@@ -190,7 +190,8 @@ class NLPBuilder:
             (y[1] + u[i_s + 1] - cl_lo) / 10.0, (cl_hi - y[1] + u[i_s + 1]) / 10.0,
             (y[2] + u[i_s + 2] - cat_lo) / 100.0)
         # cse: the OOL tables share their ramps (speed, torque and fuel of one P_eng): each
-        # softplus once (the same operations on the same values, so the same results)
+        # softplus once. The derivative functions casadi builds from it differ in operation order,
+        # so the solutions move in their last bits (not bitwise the NLP without cse)
         return ca.Function("stage_terms", [x, u, sp, gp], [xn, f, path, y[0]], {"cse": True})
 
     def build_all(self, caps: Iterable[int]) -> dict[int, StageNLP]:
