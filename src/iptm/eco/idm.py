@@ -98,26 +98,6 @@ class Platoon:
     length_m: np.ndarray
 
 
-def _v_scalar(a_max: float, delta: float, tau: float, two: float, n: int, dt: float, v: float, gap: float,
-              v_lead: float, v_des: float, s0: float) -> float:
-    """Scalar form of :func:`idm_step_speed` (:func:`predict_platoon` runs the same loop inline)."""
-    h = dt / n
-    vd = max(v_des, 1e-6)
-    for _ in range(n):
-        s = v * tau + v * (v - v_lead) / two
-        s = (s if s > 0.0 else 0.0) + s0
-        if gap < 1e-6:
-            gap = 1e-6
-        acc = a_max * (1.0 - (v / vd) ** delta - (s * s) / (gap * gap))
-        v = v + acc * h
-        if v < 0.0:
-            v = 0.0
-        close = (v - v_lead) * h
-        if close > 0.0:
-            gap -= close
-    return v
-
-
 # the non-green signals at time t, per signal set: the forecasts of one step, and of the next
 # steps, share most of their times (bounded: cleared when full)
 _PHASES: dict[tuple[Signal, ...], dict[float, list[tuple[float, float, bool]]]] = {}
@@ -151,8 +131,8 @@ def predict_platoon(prm: IdmParams, t0_s: float, x_m: Sequence[float], v_mps: Se
     h = dt_s / it
 
     def step(v_: float, gap: float, v_lead: float, vd_: float, s0_: float) -> float:
-        # _v_scalar(a_max, delta, tau, two, it, dt_s, v_, gap, v_lead, v_des, s0_) with vd_ =
-        # max(v_des, 1e-6): the same operations in the same order (the platoon loop's inner call)
+        # idm_step_speed's sub-steps on Python floats, with vd_ = max(v_des, 1e-6): the same
+        # operations in the same order (the platoon loop's inner call)
         for _ in range(it):
             s = v_ * tau + v_ * (v_ - v_lead) / two
             s = (s if s > 0.0 else 0.0) + s0_
