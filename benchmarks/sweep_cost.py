@@ -3,19 +3,20 @@
     .venv/bin/python benchmarks/sweep_cost.py --measured results_red [--traffic results_bins] \\
         [--jobs 2] [hydra overrides of the sweep to estimate, default: sweep=bins_all]
 
-Job classes: closed-loop runs (rule-based; MPC per H_r), ego counterfactuals (eco_ego), the
+Job classes: closed-loop runs (rule-based; MPC per H_r), ego counterfactuals (eco_egos), the
 traffic stage and the rest. Each class's cost per job is the mean *process CPU time* of its
 measured jobs (robust to a contended machine, unlike wall time): the job's own ``cpu_s``
 (summary.json of a run / of an ego counterfactual: ``time.process_time`` around the work) plus the
 job's start-up (imports), the median of ``cpu_time`` - ``cpu_s`` over the jobs short enough for
 Snakemake's benchmark to sample them to the end (it samples every 0.5 s for 15 s, then every 30 s,
 so its ``cpu_time`` misses up to 30 s of a longer job's end); a job without ``cpu_s`` (older
-results) falls back to its ``cpu_time`` scaled by wall / (time of the last sample). An ego
-counterfactual's cost scales with the simulated time it needs (it ends when the ego leaves, so
-``depart_s`` + trip time), at the CPU cost per simulated second of the measured counterfactuals;
-with ``--traffic`` (a results dir whose ``tables/egos.csv`` lists the estimated sweep's egos, e.g. a
-run of the traffic stage only) at the real departures and at the CPU per simulated second of that
-dir's base run (it drives the same eco vehicles as a counterfactual).
+results) falls back to its ``cpu_time`` scaled by wall / (time of the last sample). The ego
+counterfactuals (one job: a carrier run forked before each ego departs) cost the simulated time
+they need (the carrier to the last departure, each branch from its fork to its ego's exit) at the
+CPU cost per simulated second measured there; with ``--traffic`` (a results dir whose
+``tables/egos.csv`` lists the estimated sweep's egos, e.g. a run of the traffic stage only) at the
+real departures (and, without a measured eco_egos job, at the CPU per simulated second of that
+dir's base run: it drives the same eco vehicles).
 Not counted: the jobs outside runs, egos and traffic (GLOSA comparison runs, catalyst tool,
 figures), a few minutes of CPU.
 Estimated wall time at ``--jobs`` j: the traffic stage (serial) + (everything else) / j, i.e.
@@ -65,11 +66,16 @@ def measured(res: Path) -> pd.DataFrame:
     for p in sorted((bench / "runs").glob("*.tsv")):
         s = _summary(res / "runs" / p.stem / "summary.json")
         rows.append({"job": p.stem, "class": _run_class(p.stem), "own_cpu_s": s.get("cpu_s"), **_tsv(p)})
-    for p in sorted(bench.glob("eco_ego_*.tsv")):
-        trip = p.stem.removeprefix("eco_ego_")
-        s = _summary(res / "eco" / "ego" / trip / "summary.json")
-        rows.append({"job": p.stem, "class": "eco_ego", "sim_s": float(s["t_end_s"]),
-                     "own_cpu_s": s.get("cpu_s"), **_tsv(p)})
+    p = bench / "eco_egos.tsv"
+    if p.is_file():
+        # the ego counterfactuals: one carrier run, forked just before each ego departs; each
+        # branch's summary holds its own CPU and simulated time (from its fork to its ego's exit)
+        c = _summary(res / "eco" / "ego" / "carrier.json")
+        br = [_summary(f) for f in sorted((res / "eco" / "ego").glob("*/summary.json"))]
+        sim_s = float(c["t_end_s"]) + sum(float(b["t_end_s"]) - float(b["ego"]["depart_s"]) for b in br)
+        own = float(c["cpu_s"]) + sum(float(b["cpu_s"]) for b in br)
+        rows.append({"job": p.stem, "class": "eco_egos", "sim_s": sim_s, "own_cpu_s": own,
+                     "n_egos": len(br), **_tsv(p)})
     for name in SERIAL:
         p = bench / f"{name}.tsv"
         if p.is_file():
@@ -107,35 +113,30 @@ def main() -> None:
             raise SystemExit(f"no measured job of class {cls!r} in {[str(d) for d in a.measured]}")
         rows.append({"class": cls, "jobs": int(n), "measured": len(g), "cpu_s_per_job": g.cpu_s.mean(),
                      "wall_s_per_job_measured": g.wall_s.mean(), "cpu_s_total": n * g.cpu_s.mean()})
-    eco = m[m["class"] == "eco_ego"]
+    eco = m[m["class"] == "eco_egos"]
     n_egos = len({r.trip for r in runs})
     tsim = None
     if a.traffic is not None and (a.traffic / "benchmarks" / "traffic_simulate.tsv").is_file():
         tsim = measured(a.traffic)
         tsim = tsim[tsim["class"] == "traffic_simulate"].iloc[0]
     if len(eco) or tsim is not None:
-        teco = measured(a.traffic) if a.traffic is not None else None
-        teco = None if teco is None else teco[(teco["class"] == "eco_ego") & teco["own_cpu_s"].notna()]
-        if teco is not None and len(teco):
-            # counterfactuals measured on the full config itself (their own cpu_s)
-            own = teco["own_cpu_s"].astype(float)
-            cpu_per_sim_s, src = own.sum() / teco.sim_s.sum(), f"{len(teco)} counterfactuals in {a.traffic}"
-        elif tsim is not None:
+        if len(eco):
+            cpu_per_sim_s, src = eco.cpu_s.sum() / eco.sim_s.sum(), "the measured counterfactuals"
+        else:
             # the base run drives the same eco vehicles as a counterfactual: its CPU per simulated s
             t_end = json.loads((a.traffic / "traffic" / "sim_summary.json").read_text())["t_end_s"]
             cpu_per_sim_s, src = tsim.cpu_s / float(t_end), f"{a.traffic} base run"
-        else:
-            cpu_per_sim_s, src = eco.cpu_s.sum() / eco.sim_s.sum(), "the measured counterfactuals"
         if a.traffic is not None:
+            # the carrier runs to the last departure; each branch simulates its ego's trip
             egos = pd.read_csv(a.egos or a.traffic / "tables" / "egos.csv")
-            sim_s = float((egos.depart_s + 400.0).sum())    # + a trip's ~300-400 s to the exit
+            sim_s = float(egos.depart_s.max()) + 400.0 * len(egos)    # a trip: ~300-400 s to the exit
             n_egos = len(egos)
         else:
-            sim_s = n_egos * float(eco.sim_s.mean())
+            sim_s = float(eco.sim_s.mean())
         print(f"ego counterfactuals: {cpu_per_sim_s * 1e3:.2f} CPU ms per simulated s ({src}), "
-              f"{sim_s / n_egos:.0f} simulated s per ego on average (runs end at the ego's exit)")
-        rows.append({"class": "eco_ego", "jobs": n_egos, "measured": len(eco),
-                     "cpu_s_per_job": cpu_per_sim_s * sim_s / n_egos,
+              f"{sim_s:.0f} simulated s for {n_egos} egos (carrier to the last departure + each trip)")
+        rows.append({"class": "eco_egos", "jobs": 1, "measured": len(eco),
+                     "cpu_s_per_job": cpu_per_sim_s * sim_s,
                      "wall_s_per_job_measured": eco.wall_s.mean() if len(eco) else float("nan"),
                      "cpu_s_total": cpu_per_sim_s * sim_s})
     ser = parts[0][parts[0]["class"].isin(SERIAL)]

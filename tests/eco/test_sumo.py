@@ -1,6 +1,8 @@
 """Eco vehicles in a short SUMO run of the small corridor: plans followed, ego counterfactual,
 determinism, queue estimates against --queue-output, GLOSA run."""
 
+import json
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -58,14 +60,31 @@ def test_eco_vehicles_complete_safely_and_never_stop_more(setup, eco_run, normal
     assert tr["v_mps"].max() <= tc.speed_limit_mps * (1 + 3 * tc.car_following.speed_factor_dev) + 1e-6
 
 
-def test_ego_counterfactual_same_departure_and_plans(setup, normal_run):
-    cfg, tc, eco, d, signals = setup
+def _normal_vehicles(normal_run) -> list[str]:
     traj = normal_run.trajectories
     ids = set(normal_run.summary["eco_ids"])
-    cand = sorted(v for v in traj["veh_id"].unique() if v not in ids)
+    return sorted(v for v in traj["veh_id"].unique() if v not in ids)
+
+
+def _depart_s(normal_run, vid: str) -> float:
+    traj = normal_run.trajectories
+    return float(traj.loc[traj["veh_id"] == vid, "depart_s"].iloc[0])
+
+
+@pytest.fixture(scope="module")
+def ego_counterfactual(setup, normal_run):
+    """run_ego of a normal vehicle in the middle of the demand: (veh_id, depart_s, result)."""
+    cfg, tc, eco, d, signals = setup
+    cand = _normal_vehicles(normal_run)
     vid = cand[len(cand) // 2]
-    dep = float(traj.loc[traj["veh_id"] == vid, "depart_s"].iloc[0])
-    trip, plans, summary = run_ego(tc, d / "net", signals, eco, vid, dep)
+    dep = _depart_s(normal_run, vid)
+    return vid, dep, run_ego(tc, d / "net", signals, eco, vid, dep)
+
+
+def test_ego_counterfactual_same_departure_and_plans(setup, normal_run, ego_counterfactual):
+    cfg, tc, eco, d, signals = setup
+    traj = normal_run.trajectories
+    vid, dep, (trip, plans, summary) = ego_counterfactual
     normal = ego_trip(traj, vid)
     # same start: corridor entry at t_s = 0, same first sample
     assert trip["t_s"].iloc[0] == 0.0 and normal["t_s"].iloc[0] == 0.0
@@ -91,6 +110,45 @@ def test_ego_counterfactual_same_departure_and_plans(setup, normal_run):
     assert summary["t_end_s"] < full["t_end_s"]
     pd.testing.assert_frame_equal(trip, full_trip)
     pd.testing.assert_frame_equal(plans, full_plans)
+
+
+def test_forked_counterfactuals_are_the_runs_that_switch_the_ego_from_the_start(setup, normal_run,
+                                                                                ego_counterfactual):
+    """run_egos forks each ego's counterfactual from one carrier run just before the ego departs.
+    The later ego's is forked after the earlier one's branch has run, from the carrier (which
+    never switched the earlier ego): its trip, plans and summary are run_ego's (its own run from
+    t = 0), to the last bit; only the timings differ."""
+    from iptm.eco.experiments import run_egos
+
+    cfg, tc, eco, d, signals = setup
+    vid, dep, (trip, plans, summary) = ego_counterfactual
+    cand = _normal_vehicles(normal_run)
+    first = cand[cand.index(vid) - 1]
+    egos = [(first, _depart_s(normal_run, first)), (vid, dep)]
+    assert egos[0][1] < dep
+    out = d / "forked"
+    out.mkdir()
+
+    def write(v, res):          # runs in the branch's process: the parent reads the files
+        t, p, sm = res
+        t.to_parquet(out / f"{v}_trip.parquet")
+        p.to_parquet(out / f"{v}_plans.parquet")
+        (out / f"{v}.json").write_text(json.dumps(sm))
+    carrier = run_egos(tc, d / "net", signals, eco, egos, write)
+    assert carrier["t_end_s"] < dep            # the carrier ended at its last fork
+    assert (out / f"{first}_trip.parquet").is_file()
+    pd.testing.assert_frame_equal(pd.read_parquet(out / f"{vid}_trip.parquet"), trip, check_exact=True)
+    pd.testing.assert_frame_equal(pd.read_parquet(out / f"{vid}_plans.parquet"), plans, check_exact=True)
+    timing = {"wall_s", "cpu_s", "wall_total_s", "eco_plan_wall_s", "eco_hook_wall_s",
+              "eco_plan_ms_per_tick"}
+    forked, alone = json.loads((out / f"{vid}.json").read_text()), json.loads(json.dumps(summary))
+    assert set(forked) == set(alone)
+    assert {k: v for k, v in forked.items() if k not in timing} == {k: v for k, v in alone.items() if k not in timing}
+    # a branch that would switch a vehicle after its departure is refused (in the branch), and
+    # the parent names it
+    early = cand[0]
+    with pytest.raises(RuntimeError, match=f"switching \\['{early}'\\] failed"):
+        run_egos(tc, d / "net", signals, eco, [(early, _depart_s(normal_run, early) + 5.0)], write)
 
 
 def test_determinism(setup, eco_run):

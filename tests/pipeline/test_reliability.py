@@ -82,7 +82,7 @@ def test_vehicle_change_reruns_what_uses_the_vehicle(checkout):
     assert jobs == {
         "cycle_baseline": 1, "cycle_figure": 1, "plant_calibration": 1,
         "catalyst_standin_drive": 6, "catalyst_identify": 1, "catalyst_validate": 1, "catalyst_figure": 1,
-        "traffic_egos": 1, "eco_ego": 2, "traffic_figures": 1, "eco_figures": 1, "eco_following": 1,
+        "traffic_egos": 1, "eco_egos": 1, "traffic_figures": 1, "eco_figures": 1, "eco_following": 1,
         "eco_table": 1, "mpc_compile": 1, "run": 16, "optimum_run": 8, "optimum_gap": 1,
         "optimum_refine": 4, "optimum_convergence": 1, "summary_table": 1,
         "claims_table": 1, "tolerance_check": 1, "paper_figures": 1, "trajectory_figure": 4,

@@ -46,32 +46,33 @@ rule eco_compare_run:
         "../scripts/eco_compare_run.py"
 
 
-rule eco_ego:
-    """Ego counterfactual: same seed and departure, the ego drives eco; its trip and its plans."""
+rule eco_egos:
+    """Ego counterfactuals: same seed and departure, the ego drives eco; its trip and its plans.
+    One run carries them all: it forks each ego's counterfactual just before that ego departs
+    (iptm.eco.experiments.run_egos), so each simulates its own trip, not the run up to it."""
     input:
         network=rules.traffic_network.output.network,
         signals=rules.traffic_network.output.signals,
-        ego=f"{RES}/ego/{{trip}}/ego.json",
-        code=script_code("../scripts/eco_ego.py"),
+        ego=expand(f"{RES}/ego/{{t}}/ego.json", t=EGO_LABELS),
+        code=script_code("../scripts/eco_egos.py"),
     output:
-        trip=f"{RES}/ego/{{trip}}/trip_eco.parquet",
-        plans=f"{RES}/ego/{{trip}}/eco_plans.parquet",
-        summary=f"{RES}/eco/ego/{{trip}}/summary.json",
-    wildcard_constraints:
-        trip=r"bin\d+(_q[0-9.]+)?",
+        trip=expand(f"{RES}/ego/{{t}}/trip_eco.parquet", t=EGO_LABELS),
+        plans=expand(f"{RES}/ego/{{t}}/eco_plans.parquet", t=EGO_LABELS),
+        summary=expand(f"{RES}/eco/ego/{{t}}/summary.json", t=EGO_LABELS),
+        carrier=f"{RES}/eco/ego/carrier.json",
     params:
         traffic=CFG["traffic"],
         eco=CFG["eco"],
     log:
-        main=f"{RES}/logs/eco_ego_{{trip}}.log",
-        sumo=f"{RES}/logs/eco_ego_{{trip}}_sumo.log",
+        main=f"{RES}/logs/eco_egos.log",
+        sumo=f"{RES}/logs/eco_egos_sumo.log",
     benchmark:
-        f"{RES}/benchmarks/eco_ego_{{trip}}.tsv"
+        f"{RES}/benchmarks/eco_egos.tsv"
     resources:
-        runtime=20,
+        runtime=60,
         mem_mb=3000,
     script:
-        "../scripts/eco_ego.py"
+        "../scripts/eco_egos.py"
 
 
 rule eco_table:

@@ -11,7 +11,7 @@ import logging
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Iterable, Literal
+from typing import Any, Callable, Iterable, Literal, Sequence
 
 import pandas as pd
 
@@ -78,12 +78,16 @@ def run_mode(traffic_cfg: Any, net_dir: Path | str, signals: dict[str, Any], eco
     out = run_simulation(traffic_cfg, net_dir, signals, hooks=hooks,
                          switch_to_eco=switch if mode == "eco" else (), sumo_log=sumo_log,
                          extra_args=extra, stop_after=stop_after)
+    return _run_result(out, hook, mode, wall0, queue_output is not None)
+
+
+def _run_result(out, hook: EcoDrivingHook, mode: Mode, wall0: float, queues: bool) -> RunResult:
     summary = dict(out.summary)
     summary.update({"mode": mode, "wall_total_s": round(time.perf_counter() - wall0, 3)})
     summary.update({f"eco_{k}": v for k, v in hook.stats().items()})
     return RunResult(out.trajectories, summary,
                      hook.plan_table() if mode == "eco" else None,
-                     hook.queue_estimates() if queue_output is not None else None,
+                     hook.queue_estimates() if queues else None,
                      hook.observations(), hook.leader_checks() if mode == "eco" else None)
 
 
@@ -106,10 +110,43 @@ def run_ego(traffic_cfg: Any, net_dir: Path | str, signals: dict[str, Any], eco:
     ``until_exit``: the run ends when the ego leaves the corridor (its trip is the same, the run
     costs on average about half a full one; tests/eco/test_sumo.py checks the equality).
     Returns (trip_eco, plans in trip time, run summary)."""
-    control = "switched" if eco.control.background == "normal" else "all"
     res = run_mode(traffic_cfg, net_dir, signals, eco, "eco", switch_to_eco=[veh_id],
-                   record_ids=[veh_id], sumo_log=sumo_log, control=control,
+                   record_ids=[veh_id], sumo_log=sumo_log, control=_ego_control(eco),
                    stop_after=[veh_id] if until_exit else ())
+    return _ego_result(res, traffic_cfg, eco, veh_id, depart_s)
+
+
+def _ego_control(eco: EcoConfig) -> str:
+    return "switched" if eco.control.background == "normal" else "all"
+
+
+def run_egos(traffic_cfg: Any, net_dir: Path | str, signals: dict[str, Any], eco: EcoConfig,
+             egos: Sequence[tuple[str, float]], finish: Callable[[str, tuple], None],
+             sumo_log: Path | str | None = None) -> dict[str, Any]:
+    """Every ego's counterfactual (:func:`run_ego`, ``until_exit``) from one run: the run without
+    any switch carries one branch per ego (``iptm.traffic.simulate.Branch``), forked just before
+    the ego departs, so each counterfactual simulates only its own trip instead of the whole run
+    up to it. Each branch's result is :func:`run_ego`'s, to the last bit (tests/eco/test_sumo.py);
+    ``finish(veh_id, (trip, plans, summary))`` runs in the branch's process (write it there).
+    Returns the carrier run's summary."""
+    from iptm.traffic.simulate import Branch, run_simulation
+
+    hook = EcoDrivingHook(eco, control=_ego_control(eco))
+    wall0 = time.perf_counter()
+
+    def branch(veh_id: str, depart_s: float) -> Branch:
+        def done(out) -> None:
+            res = _run_result(out, hook, "eco", wall0, False)
+            finish(veh_id, _ego_result(res, traffic_cfg, eco, veh_id, depart_s))
+        ego = frozenset({veh_id})
+        return Branch(at_s=depart_s, switch_to_eco=ego, stop_after=ego, record_ids=ego, finish=done)
+
+    out = run_simulation(traffic_cfg, net_dir, signals, hooks=[hook], sumo_log=sumo_log,
+                         branches=[branch(v, d) for v, d in egos])
+    return out.summary
+
+
+def _ego_result(res: RunResult, traffic_cfg: Any, eco: EcoConfig, veh_id: str, depart_s: float):
     dep = float(res.trajectories.loc[res.trajectories["veh_id"] == veh_id, "depart_s"].iloc[0])
     if abs(dep - depart_s) > 1e-6:
         raise RuntimeError(f"ego {veh_id} departed at {dep} s in the eco run, {depart_s} s in the "

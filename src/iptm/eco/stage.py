@@ -12,7 +12,7 @@ import pandas as pd
 
 from iptm.config.schema import Groups
 from iptm.eco.config import EcoConfig
-from iptm.eco.experiments import run_ego, run_mode
+from iptm.eco.experiments import run_egos, run_mode
 from iptm.io import atomic_write_json, atomic_write_parquet, read_parquet
 from iptm.traffic.config import TrafficConfig
 from iptm.vehicle.params import VehicleParams
@@ -55,19 +55,34 @@ def compare_run(setup: EcoSetup, mode: str, network_dir: Path | str,
     return res.summary
 
 
-def ego(setup: EcoSetup, network_dir: Path | str, signals_json: Path | str,
-        ego_json: Path | str, out_trip: Path | str, out_plans: Path | str, out_summary: Path | str,
-        sumo_log: Path | str | None = None) -> dict[str, Any]:
+def egos(setup: EcoSetup, network_dir: Path | str, signals_json: Path | str,
+         ego_jsons: Sequence[Path | str], out_trips: Sequence[Path | str],
+         out_plans: Sequence[Path | str], out_summaries: Sequence[Path | str],
+         out_carrier: Path | str, sumo_log: Path | str | None = None) -> dict[str, Any]:
+    """Every ego's counterfactual (its eco trip, its plans in trip time, the run summary with its
+    following statistics) from one run that forks each one just before its ego departs
+    (:func:`iptm.eco.experiments.run_egos`); ``out_carrier``: that run's summary (its cost)."""
     tcfg, ecfg = setup.traffic, setup.eco
     signals = json.loads(Path(signals_json).read_text())
-    e = json.loads(Path(ego_json).read_text())
-    trip, plans, summary = run_ego(tcfg, network_dir, signals, ecfg, str(e["veh_id"]),
-                                   float(e["depart_s"]), sumo_log=sumo_log)
-    atomic_write_parquet(trip, out_trip)
-    atomic_write_parquet(plans, out_plans)
-    summary = {**summary, "ego": e, "h_max": ecfg.planner.h_max}
-    atomic_write_json(summary, out_summary)
-    return summary
+    es = [json.loads(Path(j).read_text()) for j in ego_jsons]
+    if not len(es) == len(out_trips) == len(out_plans) == len(out_summaries):
+        raise ValueError(f"{len(es)} egos but {len(out_trips)} / {len(out_plans)} / {len(out_summaries)} "
+                         "trip / plans / summary outputs")
+    by_id = {str(e["veh_id"]): k for k, e in enumerate(es)}
+    if len(by_id) != len(es):
+        raise ValueError(f"an ego vehicle appears twice in {[e['veh_id'] for e in es]}")
+
+    def write(veh_id: str, result: tuple) -> None:
+        k = by_id[veh_id]
+        trip, plans, summary = result
+        atomic_write_parquet(trip, out_trips[k])
+        atomic_write_parquet(plans, out_plans[k])
+        atomic_write_json({**summary, "ego": es[k], "h_max": ecfg.planner.h_max}, out_summaries[k])
+
+    carrier = run_egos(tcfg, network_dir, signals, ecfg,
+                       [(str(e["veh_id"]), float(e["depart_s"])) for e in es], write, sumo_log=sumo_log)
+    atomic_write_json(carrier, out_carrier)
+    return carrier
 
 
 def leader_error_table(checks: pd.DataFrame) -> pd.DataFrame:

@@ -148,13 +148,7 @@ class EcoDrivingHook(StepHook):
         self.idm_signals = [Signal(pos_m=s.pos_m, cycle_s=s.cycle_s, red_onset_s=s.red_onset_s,
                                    red_s=s.red_s, green_s=s.green_s, stop_offset_m=self.cfg.leader.stop_offset_m)
                             for s in self.signals]
-        self.controlled = frozenset(
-            {"all": net_info.eco_ids, "switched": net_info.switched_ids, "none": ()}[self.control])
-        self.observe = frozenset(net_info.eco_ids)
-        missing = sorted(self.record_ids - self.controlled)
-        if missing:
-            raise ValueError(f"record_ids {missing} are not driven eco in this run "
-                             f"(switch them to eco or tag them eco)")
+        self._set_vehicles(net_info)
         self.dt = float(net_info.step_length_s)
         self._log_every = float(getattr(cfg, "progress_every_s", 1800.0))
         self._next_log = self._log_every
@@ -175,6 +169,23 @@ class EcoDrivingHook(StepHook):
         self._bsm_vars = (tc.VAR_LANEPOSITION, tc.VAR_SPEED, tc.VAR_LANE_INDEX, tc.VAR_ACCELERATION)
         for e in self.edges:
             sim.edge.subscribeContext(e, tc.CMD_GET_VEHICLE_VARIABLE, 0.0, list(self._bsm_vars))
+
+    def _set_vehicles(self, net_info: Any) -> None:
+        self.controlled = frozenset(
+            {"all": net_info.eco_ids, "switched": net_info.switched_ids, "none": ()}[self.control])
+        self.observe = frozenset(net_info.eco_ids)
+        missing = sorted(self.record_ids - self.controlled)
+        if missing:
+            raise ValueError(f"record_ids {missing} are not driven eco in this run "
+                             f"(switch them to eco or tag them eco)")
+
+    def on_branch(self, sim: Any, net_info: Any, branch: Any) -> None:
+        """A forked counterfactual (``iptm.traffic.simulate.Branch``): its switched vehicles are
+        driven, observed and (``branch.record_ids``) recorded from now on. None of them has
+        departed yet, so this is the hook of a run that switched them from the start."""
+        self.info = net_info
+        self.record_ids = frozenset(branch.record_ids)
+        self._set_vehicles(net_info)
 
     def _snapshot(self, sim: Any, t: float):
         ids, pos, v, lane, edge, acc = [], [], [], [], [], []

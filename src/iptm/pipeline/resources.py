@@ -4,7 +4,7 @@
     python -m iptm.pipeline.resources results --profile  # set-resources block for a cluster profile
 
 A benchmark file belongs to the rule whose ``benchmark:`` wrote it; the rule is recovered from the
-file name (``runs/<run_id>.tsv`` -> run, ``eco_ego_bin7.tsv`` -> eco_ego, ...) by the patterns
+file name (``runs/<run_id>.tsv`` -> run, ``eco_compare_run_glosa.tsv`` -> eco_compare_run, ...) by the patterns
 below, which follow the rule files. The profile block requests ``headroom`` x the measured peak
 memory plus ``overhead_mb`` (rounded up to 100 MB) and ``runtime_factor`` x the longest wall time
 (whole minutes, at least ``min_runtime_min``): requests follow measurements, not guesses. The
@@ -33,7 +33,6 @@ PATTERNS: list[tuple[str, str]] = [
     (r"^catalyst_id/validate$", "catalyst_validate"),
     (r"^catalyst_id/figure$", "catalyst_figure"),
     (r"^eco_compare_run_.+$", "eco_compare_run"),
-    (r"^eco_ego_.+$", "eco_ego"),
     (r"^optimum_refine/.+$", "optimum_refine"),
     (r"^trajectory_figure_bin\d+_.+$", "trajectory_figure"),
     (r"^(\w+)$", r"\1"),  # every other rule: benchmark named after the rule

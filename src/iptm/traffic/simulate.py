@@ -22,10 +22,23 @@ A hook is any object with these methods (subclass :class:`StepHook`, whose metho
     verified against SUMO in ``tests/traffic/test_network.py``).
 ``on_end(sim)``
     called once after the last step, before SUMO closes.
+``on_branch(sim, net_info, branch)``
+    called in a forked branch of the run (:class:`Branch`) before its first step of its own;
+    ``net_info`` then holds the branch's vehicle sets (its ``switch_to_eco`` added).
 
 Without a hook every vehicle, eco-tagged or not, drives with the car-following model (the default).
 A rerun with ``switch_to_eco={ego_id}`` and the same config (seed, demand) reproduces the same
 background traffic and the same departure of that vehicle; only the hooks decide how it drives.
+
+Branches: a run given ``branches`` carries counterfactuals of itself. At the start of the step
+that reaches a branch's ``at_s`` the process forks (``os.fork``); the child holds SUMO's whole
+state and the hooks', so up to there the branch *is* this run, to the last bit, with no state file
+in between (SUMO's saved states leave out some vehicle state: docs/sweeps.md). The child switches
+the branch's vehicles to eco-driving, runs until its ``stop_after`` vehicles have left and hands
+its output to ``branch.finish``; the parent waits for it and goes on. A run with the same config
+and ``switch_to_eco`` from the start gives the same output, as long as none of the switched
+vehicles has departed before ``at_s`` (``tests/eco/test_sumo.py``). A carrier run ends after its
+last branch.
 
 Recording: every through vehicle of the ego route is subscribed to speed and odometer at its
 departure; its route position is the lane position at departure plus the odometer. Samples are
@@ -34,12 +47,16 @@ at the end are listed in the summary (their trips are not complete).
 """
 from __future__ import annotations
 
+import dataclasses
 import json
 import logging
+import os
+import sys
 import time
+import traceback
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Iterable, Sequence
+from typing import Any, Callable, Iterable, Sequence
 
 import numpy as np
 import pandas as pd
@@ -63,6 +80,9 @@ class StepHook:
         pass
 
     def on_end(self, sim: Any) -> None:  # noqa: D102
+        pass
+
+    def on_branch(self, sim: Any, net_info: "NetInfo", branch: "Branch") -> None:  # noqa: D102
         pass
 
 
@@ -92,6 +112,53 @@ class NetInfo:
 class SimOutput:
     trajectories: pd.DataFrame
     summary: dict[str, Any]
+
+
+@dataclass(frozen=True)
+class Branch:
+    """A counterfactual carried by a run (see the module docstring): from the step that reaches
+    ``at_s`` on, ``switch_to_eco`` drive eco (``record_ids``: the hooks record them, as a run's
+    ``record_ids`` do); it ends when ``stop_after`` have left. ``finish(output)`` runs in the
+    forked child with the branch's :class:`SimOutput`: it writes what the branch is for."""
+
+    at_s: float
+    switch_to_eco: frozenset[str]
+    stop_after: frozenset[str]
+    finish: Callable[[SimOutput], None] = field(repr=False)
+    record_ids: frozenset[str] = frozenset()
+
+
+_IN_BRANCH = False      # True in a forked branch process: it must never return into the caller
+
+
+def _exit_branch(code: int) -> None:
+    """End a branch process without running the parent's cleanup (SUMO's close, atexit, the
+    caller's code after run_simulation): the parent owns those."""
+    for h in logging.getLogger().handlers:
+        h.flush()
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
+
+
+def _run_branch(branch: Branch) -> bool:
+    """Fork for ``branch``: True in the child; in the parent, wait for the child and raise if it
+    failed (its traceback is in the log, written by the child)."""
+    for h in logging.getLogger().handlers:      # what is buffered now would be written twice
+        h.flush()
+    sys.stdout.flush()
+    sys.stderr.flush()
+    pid = os.fork()
+    if pid == 0:
+        global _IN_BRANCH
+        _IN_BRANCH = True
+        return True
+    _, status = os.waitpid(pid, 0)
+    code = os.waitstatus_to_exitcode(status)
+    if code != 0:
+        raise RuntimeError(f"branch at t={branch.at_s} s switching {sorted(branch.switch_to_eco)} "
+                           f"failed (exit code {code}); its traceback is in the log above")
+    return False
 
 
 def _sumo_args(cfg: TrafficConfig, net_dir: Path, sumo_log: Path | None) -> list[str]:
@@ -127,13 +194,29 @@ def load_demand_info(net_dir: Path | str) -> dict[str, Any]:
 def run_simulation(cfg: TrafficConfig, net_dir: Path | str, signals: dict[str, Any],
                    hooks: Sequence[StepHook] = (), switch_to_eco: Iterable[str] = (),
                    sumo_log: Path | str | None = None, extra_args: Sequence[str] = (),
-                   stop_after: Iterable[str] = ()) -> SimOutput:
+                   stop_after: Iterable[str] = (), branches: Sequence[Branch] = ()) -> SimOutput:
     """Simulate the corridor built in ``net_dir`` (network + demand) and return the 1 Hz
     trajectories of the ego-route through vehicles plus a run summary. ``extra_args`` are appended
     to the SUMO command line (e.g. ``--device.glosa.explicit ...``, ``--queue-output ...``).
     ``stop_after``: through vehicles whose trips are all the run is for (an ego counterfactual);
     the run ends once every one of them has arrived or teleported. Exact for their trips: what
-    happens after a vehicle has left cannot change its trip (the simulation is causal)."""
+    happens after a vehicle has left cannot change its trip (the simulation is causal).
+    ``branches``: counterfactuals this run carries (module docstring); the run then ends after the
+    last one, and its own output covers the run up to there."""
+    try:
+        return _simulate(cfg, net_dir, signals, hooks, switch_to_eco, sumo_log, extra_args,
+                         stop_after, branches)
+    except BaseException:
+        if _IN_BRANCH:          # a branch's failure: report it and end the child, never return
+            traceback.print_exc()
+            _exit_branch(1)
+        raise
+
+
+def _simulate(cfg: TrafficConfig, net_dir: Path | str, signals: dict[str, Any],
+              hooks: Sequence[StepHook], switch_to_eco: Iterable[str], sumo_log: Path | str | None,
+              extra_args: Sequence[str], stop_after: Iterable[str],
+              branches: Sequence[Branch]) -> SimOutput:
     import libsumo as sim
     import sumolib
     from libsumo import constants as tc
@@ -151,6 +234,14 @@ def run_simulation(cfg: TrafficConfig, net_dir: Path | str, signals: dict[str, A
     until = frozenset(stop_after)
     if until - through:
         raise ValueError(f"stop_after ids {sorted(until - through)[:5]} are not through vehicles of this demand")
+    for b in branches:
+        bad = sorted((b.switch_to_eco | b.stop_after) - through)
+        if bad or not b.stop_after:
+            raise ValueError(f"branch at t={b.at_s} s: switch_to_eco/stop_after ids {bad[:5]} are not "
+                             "through vehicles of this demand" if bad else
+                             f"branch at t={b.at_s} s has no stop_after vehicles: it would run to the end")
+    pending = sorted(branches, key=lambda b: b.at_s)
+    branch: Branch | None = None        # set in the forked child of a branch
     net = sumolib.net.readNet(str(net_dir / NET_FILE), withInternal=True)
     route = list(signals["route_edges"])
     start, length = route_positions(net, route)
@@ -186,6 +277,24 @@ def run_simulation(cfg: TrafficConfig, net_dir: Path | str, signals: dict[str, A
         for h in hooks:
             h.on_start(sim, info)
         while True:
+            while pending and pending[0].at_s <= sim.simulation.getTime() + cfg.step_length_s + 1e-9:
+                b = pending.pop(0)
+                if _run_branch(b):      # the child: this run from now on with the branch's switch
+                    branch, pending = b, []
+                    early = sorted(b.switch_to_eco & depart.keys())
+                    if early:
+                        raise ValueError(f"branch at t={b.at_s} s switches {early}, which departed "
+                                         "before it: it would not be the run that switched them")
+                    switched, until = switched | b.switch_to_eco, frozenset(b.stop_after)
+                    eco = eco | b.switch_to_eco
+                    info = dataclasses.replace(info, eco_ids=eco, switched_ids=switched)
+                    for h in hooks:
+                        h.on_branch(sim, info, b)
+                    wall0, cpu0 = time.perf_counter(), time.process_time()
+            if branches and branch is None and not pending:
+                log.info("sim t=%.0f s: the run's %d branch(es) are done: run ends",
+                         sim.simulation.getTime(), len(branches))
+                break
             sim.simulationStep()
             step += 1
             t = sim.simulation.getTime()
@@ -230,12 +339,16 @@ def run_simulation(cfg: TrafficConfig, net_dir: Path | str, signals: dict[str, A
             if t >= cfg.demand_duration_s and (len(arrived | teleported) >= n_thr
                                                or sim.simulation.getMinExpectedNumber() == 0):
                 break           # every through vehicle is done: the rest does not matter
+        if pending:
+            raise ValueError(f"branches at t={[b.at_s for b in pending]} s: the run ended at "
+                             f"{sim.simulation.getTime()} s, before them")
         for h in hooks:
             h.on_end(sim)
         t_last = sim.simulation.getTime()
         n_pending = len(sim.simulation.getPendingVehicles())   # due but not inserted (blocked entry)
     finally:
-        sim.close()
+        if branch is None:      # a branch's SUMO is the parent's copy: the parent closes its own
+            sim.close()
     wall, cpu = time.perf_counter() - wall0, time.process_time() - cpu0
 
     df = pd.DataFrame({"veh_id": pd.Series(ids, dtype="string"), "t_s": np.asarray(ts, float),
@@ -263,4 +376,8 @@ def run_simulation(cfg: TrafficConfig, net_dir: Path | str, signals: dict[str, A
     log.info("simulation done: %.0f s simulated in %.1f s wall; %d/%d through vehicles arrived, "
              "%d teleported, %d collisions", t_last, wall, len(arrived), n_thr, len(teleported),
              n_collisions)
-    return SimOutput(df, summary)
+    out = SimOutput(df, summary)
+    if branch is not None:
+        branch.finish(out)
+        _exit_branch(0)
+    return out

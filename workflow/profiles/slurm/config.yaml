@@ -23,7 +23,8 @@ default-resources:
 # at least 5 min: the run was measured
 # on this 2-core machine shared with other work, where a job's wall time is about twice its CPU
 # time). Rules with a benchmark but no paper-run measurement (stats_savings, conditions_savings,
-# spread_run: sweeps only) keep the requests of their rule's own resources: block.
+# spread_run: sweeps only) keep the requests of their rule's own resources: block, and so does
+# eco_egos, one job whose size grows with the sweep's egos (a carrier run to the last departure).
 set-resources:
   catalyst_figure: {mem_mb: 1100, runtime: 5}   # measured peak 218 MB, longest 8 s
   catalyst_identify: {mem_mb: 1000, runtime: 5}   # measured peak 186 MB, longest 3 s
@@ -33,7 +34,6 @@ set-resources:
   cycle_baseline: {mem_mb: 1000, runtime: 5}   # measured peak 143 MB, longest 3 s
   cycle_figure: {mem_mb: 1000, runtime: 5}   # measured peak 174 MB, longest 5 s
   eco_compare_run: {mem_mb: 1300, runtime: 15}   # measured peak 393 MB, longest 170 s
-  eco_ego: {mem_mb: 1100, runtime: 6}   # measured peak 238 MB, longest 66 s
   eco_figures: {mem_mb: 1300, runtime: 5}   # measured peak 381 MB, longest 9 s
   eco_following: {mem_mb: 1200, runtime: 5}   # measured peak 310 MB, longest 5 s
   eco_table: {mem_mb: 1300, runtime: 8}   # measured peak 341 MB, longest 86 s
