@@ -86,3 +86,33 @@ def test_hook_drives_eco_vehicles_and_switch(tcfg, built, sim_run):
     assert len(b) > len(a)
     with pytest.raises(ValueError, match="not through vehicles"):
         run_simulation(tcfg, d / "network", signals, switch_to_eco=["nobody"])
+
+
+def test_a_branch_reads_its_files_without_moving_the_parents_place(tmp_path):
+    """After os.fork parent and child share each open file's offset. SUMO reads its route file as
+    the run goes, so a branch (a forked child) that read on would make the parent skip vehicles;
+    the child gets its own file description first. Without it the parent's offset here would be
+    100 + 1000 after the child's read."""
+    import os
+
+    from iptm.traffic.simulate import _own_read_offsets
+
+    f = tmp_path / "routes.xml"
+    f.write_bytes(bytes(range(256)) * 20)
+    fd = os.open(f, os.O_RDONLY)
+    try:
+        assert len(os.read(fd, 100)) == 100
+        pid = os.fork()
+        if pid == 0:            # the child: own offset, starting where the parent's was
+            code = 1
+            try:
+                _own_read_offsets()
+                code = 0 if os.read(fd, 1000) == (bytes(range(256)) * 20)[100:1100] else 2
+            finally:
+                os._exit(code)
+        _, status = os.waitpid(pid, 0)
+        assert os.waitstatus_to_exitcode(status) == 0
+        assert os.lseek(fd, 0, os.SEEK_CUR) == 100
+        assert os.read(fd, 4) == bytes([100, 101, 102, 103])
+    finally:
+        os.close(fd)

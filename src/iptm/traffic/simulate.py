@@ -48,9 +48,11 @@ at the end are listed in the summary (their trips are not complete).
 from __future__ import annotations
 
 import dataclasses
+import fcntl
 import json
 import logging
 import os
+import stat
 import sys
 import time
 import traceback
@@ -141,6 +143,29 @@ def _exit_branch(code: int) -> None:
     os._exit(code)
 
 
+def _own_read_offsets() -> None:
+    """In a forked child: its own open file description, at the same offset, for every regular
+    file the process has open for reading. After a fork, parent and child share each open file's
+    offset; SUMO reads its route file as the run goes (``--route-steps`` ahead), so a child's
+    reading would move the parent's place in the file and the parent would skip vehicles."""
+    for name in os.listdir("/proc/self/fd"):
+        fd = int(name)
+        try:
+            st = os.fstat(fd)
+            path = os.readlink(f"/proc/self/fd/{fd}")
+        except OSError:                 # the listing's own descriptor, closed by now
+            continue
+        if not stat.S_ISREG(st.st_mode) or fcntl.fcntl(fd, fcntl.F_GETFL) & os.O_ACCMODE != os.O_RDONLY:
+            continue
+        if not os.path.exists(path):
+            raise RuntimeError(f"file {path!r} (descriptor {fd}) was deleted: the branch cannot "
+                               "read it on its own")
+        own = os.open(path, os.O_RDONLY)
+        os.lseek(own, os.lseek(fd, 0, os.SEEK_CUR), os.SEEK_SET)
+        os.dup2(own, fd, inheritable=os.get_inheritable(fd))
+        os.close(own)
+
+
 def _run_branch(branch: Branch) -> bool:
     """Fork for ``branch``: True in the child; in the parent, wait for the child and raise if it
     failed (its traceback is in the log, written by the child)."""
@@ -152,6 +177,7 @@ def _run_branch(branch: Branch) -> bool:
     if pid == 0:
         global _IN_BRANCH
         _IN_BRANCH = True
+        _own_read_offsets()
         return True
     _, status = os.waitpid(pid, 0)
     code = os.waitstatus_to_exitcode(status)
