@@ -133,13 +133,19 @@ class Branch:
 _IN_BRANCH = False      # True in a forked branch process: it must never return into the caller
 
 
-def _exit_branch(code: int) -> None:
-    """End a branch process without running the parent's cleanup (SUMO's close, atexit, the
-    caller's code after run_simulation): the parent owns those."""
+def _flush_output() -> None:
+    """Write out what Python buffers (log handlers, stdout, stderr): before a fork it would be
+    written twice, and a branch ends with os._exit, which does not flush."""
     for h in logging.getLogger().handlers:
         h.flush()
     sys.stdout.flush()
     sys.stderr.flush()
+
+
+def _exit_branch(code: int) -> None:
+    """End a branch process without running the parent's cleanup (SUMO's close, atexit, the
+    caller's code after run_simulation): the parent owns those."""
+    _flush_output()
     os._exit(code)
 
 
@@ -169,10 +175,7 @@ def _own_read_offsets() -> None:
 def _run_branch(branch: Branch) -> bool:
     """Fork for ``branch``: True in the child; in the parent, wait for the child and raise if it
     failed (its traceback is in the log, written by the child)."""
-    for h in logging.getLogger().handlers:      # what is buffered now would be written twice
-        h.flush()
-    sys.stdout.flush()
-    sys.stderr.flush()
+    _flush_output()
     pid = os.fork()
     if pid == 0:
         global _IN_BRANCH
@@ -262,10 +265,11 @@ def _simulate(cfg: TrafficConfig, net_dir: Path | str, signals: dict[str, Any],
         raise ValueError(f"stop_after ids {sorted(until - through)[:5]} are not through vehicles of this demand")
     for b in branches:
         bad = sorted((b.switch_to_eco | b.stop_after) - through)
-        if bad or not b.stop_after:
+        if bad:
             raise ValueError(f"branch at t={b.at_s} s: switch_to_eco/stop_after ids {bad[:5]} are not "
-                             "through vehicles of this demand" if bad else
-                             f"branch at t={b.at_s} s has no stop_after vehicles: it would run to the end")
+                             "through vehicles of this demand")
+        if not b.stop_after:
+            raise ValueError(f"branch at t={b.at_s} s has no stop_after vehicles: it would run to the end")
     pending = sorted(branches, key=lambda b: b.at_s)
     branch: Branch | None = None        # set in the forked child of a branch
     net = sumolib.net.readNet(str(net_dir / NET_FILE), withInternal=True)
