@@ -28,12 +28,14 @@ from pathlib import Path
 from snakemake.utils import validate
 
 from iptm.io import clean_stale_tmp
+from iptm.pipeline import cpu_kernels
 from iptm.pipeline import workflow as wf
 from iptm.run.sweep import SweepSetup
 from iptm.run.sweep import expand as expand_runs
 from iptm.run.sweep import scenario_runs, sweep_trips
 from iptm.traffic.ego import representative
 
+cpu_kernels.pin()  # every job's numpy and OpenBLAS run the same kernels on every x86-64-v3 CPU
 wf.check_snakemake_keys(config)  # a typo (results_dri=) names the allowed keys
 validate(config, "workflow/schemas/config.schema.yaml")
 CFG, RES, OVERRIDES = wf.snakemake_config(config, workflow.basedir)  # composed and validated once

@@ -18,6 +18,7 @@ import pandas as pd
 import pytest
 from pipeline_helpers import OVERRIDES, REFERENCE, RESULTS, SNAKEMAKE, planned_jobs, smk
 
+from iptm.pipeline import cpu_kernels
 from iptm.report.tables import TIMING_COLUMNS
 
 pytestmark = pytest.mark.slow
@@ -215,6 +216,12 @@ def test_each_run_records_package_versions_and_git_commit(res):
     assert prov["packages"]["casadi"] == metadata.version("casadi")
     assert prov["packages"]["eclipse-sumo"] == metadata.version("eclipse-sumo")
     assert prov["python"].count(".") == 2
+    # the Snakefile's kernel pin reached the job (iptm.pipeline.cpu_kernels): numpy ran no
+    # AVX-512 target, OpenBLAS the Haswell core, whatever the CPU
+    assert prov["kernels"]["pinned_env"] == cpu_kernels.PINNED_ENV
+    assert not set(prov["kernels"]["numpy_dispatch_in_use"]) & set(
+        cpu_kernels.PINNED_ENV["NPY_DISABLE_CPU_FEATURES"].split())
+    assert prov["kernels"]["openblas_core"] == "Haswell"
     kept = os.environ.get("IPTM_TEST_CHECKOUT")
     if kept and (Path(kept) / ".git").exists():   # the run was made in that clone: a commit of its history
         commit = prov["git"]["commit"]

@@ -1,4 +1,5 @@
-"""What made a result: versions of the key packages, Python, and the git commit of the checkout.
+"""What made a result: versions of the key packages, Python, the numpy kernels in use
+(iptm.pipeline.cpu_kernels), and the git commit of the checkout.
 
 Written beside each run (``runs/<run_id>/provenance.json``) so a result folder says which code and
 libraries produced it. The commit comes from ``git rev-parse`` in the working directory (the
@@ -12,6 +13,8 @@ import sys
 from importlib import metadata
 from pathlib import Path
 from typing import Any
+
+from iptm.pipeline.cpu_kernels import kernels_in_use
 
 KEY_PACKAGES = ("iptm", "numpy", "scipy", "pandas", "pyarrow", "casadi", "hydra-core", "omegaconf",
                 "pydantic", "snakemake", "eclipse-sumo", "libsumo", "sumolib", "matplotlib")
@@ -40,6 +43,18 @@ def git_state(folder: str | Path = ".") -> dict[str, Any]:
     return {"commit": sha, "dirty": dirty}
 
 
+def cpu_model() -> str:
+    """The CPU's model name (Linux: /proc/cpuinfo; elsewhere the architecture)."""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.machine()
+
+
 def provenance(folder: str | Path = ".") -> dict[str, Any]:
     return {"python": sys.version.split()[0], "platform": platform.platform(),
+            "cpu": cpu_model(), "kernels": kernels_in_use(),
             "packages": package_versions(), "git": git_state(folder)}

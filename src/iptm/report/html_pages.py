@@ -137,6 +137,12 @@ def _distinct(values: Iterable[Any]) -> list[tuple[str, int]]:
     return sorted(Counter(str(v) for v in values).items(), key=lambda kv: (-kv[1], kv[0]))
 
 
+def _kernels(k: Mapping[str, Any] | None) -> str:
+    if not k:
+        return "not recorded"
+    return f"{' '.join(k.get('numpy_dispatch_in_use') or ['baseline only'])}; {k.get('openblas_core')}"
+
+
 def provenance_page(records: Sequence[Mapping[str, Any]], settings: Mapping[str, Any],
                     built_by: Mapping[str, Any]) -> str:
     """What made the results: the git commits and package versions the runs recorded
@@ -158,7 +164,10 @@ def provenance_page(records: Sequence[Mapping[str, Any]], settings: Mapping[str,
 
     runs = [("runs recorded", str(n)), ("git commit", many(_distinct(commit(r) for r in records))),
             ("python", many(_distinct(r.get("python") for r in records))),
-            ("platform", many(_distinct(r.get("platform") for r in records)))]
+            ("platform", many(_distinct(r.get("platform") for r in records))),
+            ("CPU", many(_distinct(r.get("cpu", "not recorded") for r in records))),
+            ("numpy kernels (dispatch targets in use; OpenBLAS core)",
+             many(_distinct(_kernels(r.get("kernels")) for r in records)))]
     pkgs = sorted({p for r in records for p in (r.get("packages") or {})})
     rows = [{"package": p, "version": many(_distinct((r.get("packages") or {}).get(p) for r in records))}
             for p in pkgs]
