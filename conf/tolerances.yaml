@@ -85,45 +85,59 @@ case_free_claims: [R11, R12, R13]
 # optimum_gap.csv in_window); corrected values in brackets.
 known_misses:
   R1: >-
-    B saves 12.86 / 11.62 % (12.44 / 11.02 %) in bins 7 / 8 instead of 1-6 %. Against the DP optimum
-    of the same trips (optimum_gap.csv, raw) B is only 0.67 / 0.38 % above it, the rule-based
-    baseline A 15.5 / 13.6 %: the miss is the baseline's, not the MPC's. A runs the engine 61 / 59 % of
-    the trip and holds T_cl at 49.6-52.3 / 49.5-53.7 C (summary.csv), because the paper's thermal rule
-    (T_cl <= 50 C starts the warm-up mode) keeps firing at -7 C with the cabin heated (heater core
-    52.3 W/K x (T_cl + 7 C), capped at 3.49 kW); the DP lets T_cl fall to 46.0 / 46.7 C with the
-    engine on 28 / 29 %. The paper's baseline was within about 3 % of its MPC; ours holds the coolant
-    at the rule's threshold against a heater load the paper's vehicle data may not include
-    (hypothesis: the paper's cabin heating was lighter or absent).
+    B saves 12.94 / 11.46 % (12.47 / 11.04 %) in bins 7 / 8 instead of 1-6 %. Against the DP optimum
+    of the same trips (optimum_gap.csv, raw) B is only 0.58 / 0.81 % above it, the rule-based
+    baseline A 15.53 / 13.85 %: the miss is the baseline's, not the MPC's. A runs the engine 61 / 57 % of
+    the trip and holds T_cl at 49.6-52.3 / 49.5-53.1 C (runs/bin{7,8}-normal-rule/trajectory.parquet),
+    because the paper's thermal rule (T_cl <= 50 C starts the warm-up mode) keeps firing at -7 C with
+    the cabin heated (heater core 52.3 W/K x (T_cl + 7 C), capped at 3.49 kW); the DP lets T_cl fall
+    to 46.0 / 46.0 C with the engine on 28 / 27 %. The paper's baseline was within about 3 % of its
+    MPC; ours holds the coolant at the rule's threshold against a heater load the paper's vehicle
+    data may not include (hypothesis: the paper's cabin heating was lighter or absent).
   R2: >-
-    Bin 7: C saves 11.68 % vs B's 12.86 %, "C saves less than B" holds; bin 8: C 9.87 % vs B 11.62 %,
-    1.75 points apart instead of <= 0.7. Against the DP (optimum_gap.csv, raw) C is 2.04 / 2.37 % above
-    the optimum, B 0.67 / 0.38 %. The estimated forecast ends the trip late: the MPC's predicted trip
+    Bin 7: C saves 11.70 % vs B's 12.94 %, "C saves less than B" holds; bin 8: C 9.60 % vs B 11.46 %,
+    1.86 points apart instead of <= 0.7. Against the DP (optimum_gap.csv, raw) C is 2.01 / 2.93 % above
+    the optimum, B 0.58 / 0.81 %. The estimated forecast ends the trip late: the MPC's predicted trip
     end (median of mpc_t_end_pred_s over the trip's solves, trajectory.parquet of
-    bin{7,8}-normal-mpc-estimated-hr5) is 457 / 470 s against the true 384 / 378 s, 73 / 92 s late in
-    bins 7 / 8, so the plan spreads engine work over time the trip does not have; bin 8's later end
-    costs more. The forecast is the bin's mean CV profile (SPEC); with our corridor's bins 7 and 8 its
-    end is later than these egos' (hypothesis: the egos are faster than their bin's mean).
+    bin{7,8}-normal-mpc-estimated-hr5) is 457 / 459 s against the true 384 / 382 s, 73 / 77 s late in
+    bins 7 / 8, so the plan spreads engine work over time the trip does not have. The forecast is
+    the bin's mean CV profile (SPEC); with our corridor's bins 7 and 8 its end is later than these
+    egos' (hypothesis: the egos are faster than their bin's mean).
+  R3: >-
+    Bin 7: eco-driving saves 5.43 % under the rule-based controller, within the band; bin 8: -3.36 %
+    (eco uses more fuel). Bin 8's ego (thr00247) loses time on its eco trip: 445 s against 382 s
+    (+16.5 %), with 14 cut-ins against 5.44 per trip over the 50 eco-tagged vehicles, and a traction
+    saving of 0.76 % against their 15.2 % (eco_comparison.csv). The rule's thermal mode then holds
+    the engine on over the longer trip: 69 % of 446 s against 57 % of 383 s (engine_on_ratio,
+    summary.csv). The trip itself is not dearer: at the optimum eco-driving saves 6.5 % on it (DP
+    84.03 against 89.90 g, optimum_gap.csv), and II is 25.90 % above its DP against I's 13.85 %.
+    It is one ego: over five egos per bin (sweep=bins_all, tables/stats_savings.csv, II vs I) bin
+    8 saves 7.13 % [1.45, 12.81] (95 % CI) and all 50 egos 7.95 % [6.23, 9.68], with single egos
+    from -4.5 to +23.0 % (tables/stats_trip_savings.csv); bin means pass in every bin (claims.csv of
+    that sweep). The paper's two egos are within that spread, and so is this one.
   R4: >-
-    III saves 17.81 / 13.95 % over II (mean 15.88 %, raw) instead of 1-5 %. II is the rule baseline on
-    the eco trips, 22.5 / 16.7 % above their DP optimum with the engine on 69 / 60 % of the trip; III
-    is 0.71 / 0.40 % above it (optimum_gap.csv). The cause is R1's: the baseline's thermal rule, not
-    the MPC, sets the saving.
+    III saves 17.87 / 20.36 % over II (mean 19.11 %, raw) instead of 1-5 %. II is the rule baseline on
+    the eco trips, 22.53 / 25.90 % above their DP optimum with the engine on 69 / 69 % of the trip; III
+    is 0.64 / 0.27 % above it (optimum_gap.csv). The cause is R1's: the baseline's thermal rule, not
+    the MPC, sets the saving; in bin 8 also R3's longer eco trip.
   R5: >-
-    IV uses more fuel than III in both bins (+2.06 / +4.53 %), so the sign holds, but the larger
-    penalty is bin 8's, not bin 7's. IV (estimated preview) is 2.79 / 4.95 % above the eco trips' DP
-    optimum against III's 0.71 / 0.40 %; the forecast's trip end is 501 s for bin 8's 369 s eco trip
-    (median mpc_t_end_pred_s of bin8-eco-mpc-estimated-hr5), 132 s late, the same late-end effect as
-    R2, larger in bin 8.
+    IV uses more fuel than III in both bins (+2.48 / +5.88 %), so the sign holds, but the larger
+    penalty is bin 8's, not bin 7's. IV (estimated preview) is 3.13 / 6.17 % above the eco trips' DP
+    optimum against III's 0.64 / 0.27 %; the forecast's trip end is 483 s for bin 8's 445 s eco trip
+    and 460 s for bin 7's 385 s (median mpc_t_end_pred_s of bin{7,8}-eco-mpc-estimated-hr5): the
+    late-end effect of R2, in bin 8 on the trip R3 describes.
   R9: >-
-    IV saves 20.66 / 17.78 % over I (mean 19.22 %, raw) instead of 8-16 %. It compounds eco-driving
-    (II vs I 5.43 / 8.59 %, R3, within its band) with the MPC's saving over the rule baseline, which
-    carries the baseline's thermal-rule overhead (R1, R4: I is 15.5 / 13.6 % above its DP optimum).
+    IV saves 20.40 / 12.84 % over I (mean 16.62 %, raw) instead of 8-16 %. It compounds eco-driving
+    (II vs I 5.43 / -3.36 %, R3) with the MPC's saving over the rule baseline, which carries the
+    baseline's thermal-rule overhead (R1, R4: I is 15.53 / 13.85 % above its DP optimum). The mean
+    is over the band by bin 7's saving; bin 8's is lowered by R3's ego.
   R11: >-
-    The bin-8 eco MPC runs leave T_cat 1.37 C below its 250 C bound (t_cat_min_c 248.63, summary.csv)
-    at the trip start: the trip starts with T_cat exactly at the bound (T_cat0 = 250 C) while braking
-    engine-off, the catalyst cools, and the MPC starts the engine a few seconds in; the same 1.37 C in
-    every preview and horizon, so it is the first steps' decision with the soft bound's penalty, not
-    the preview. SOC stays within its limits and ends within 0.27 % of SOC_init.
+    Three of the four bin-8 eco MPC runs leave T_cat 1.37 C below its 250 C bound (t_cat_min_c
+    248.63, summary.csv) at the trip start: the trip starts with T_cat exactly at the bound (T_cat0 =
+    250 C) while braking engine-off, the catalyst cools, and the MPC starts the engine a few seconds
+    in; the same 1.37 C with both previews at H_r 5 and the exact one at H_r 20 (the estimated one at
+    H_r 20 holds 250 C), so it is the first steps' decision with the soft bound's penalty. SOC stays within its limits and ends within 0.27 % of
+    SOC_init.
 
 # (b) regression against our own committed reference (tests/reference/*.csv), per column:
 # relative tolerance on |ours - reference| / |reference|, plus an absolute floor
