@@ -3,10 +3,13 @@
     .venv/bin/python benchmarks/sweep_cost.py --measured results_red [--traffic results_bins] \\
         [--jobs 2] [hydra overrides of the sweep to estimate, default: sweep=bins_all]
 
-Job classes: closed-loop runs (rule-based; MPC per H_r), ego counterfactuals (eco_egos), the
-traffic stage and the rest. Each class's cost per job is the mean *process CPU time* of its
+Job classes: closed-loop runs (rule-based; MPC per H_r), the optimum references (DP and A-ECMS
+runs on the sweep's optimum trips, ``sweep.optimum``; the refined DPs of the convergence check,
+``optimum_refine`` on ``sweep.convergence_bins``), ego counterfactuals (eco_egos), the traffic
+stage and the rest. Each class's cost per job is the mean *process CPU time* of its
 measured jobs (robust to a contended machine, unlike wall time): the job's own ``cpu_s``
-(summary.json of a run / of an ego counterfactual: ``time.process_time`` around the work) plus the
+(summary.json of a run / of an ego counterfactual, a refined DP's ``total_cpu_s``:
+``time.process_time`` around the work) plus the
 job's start-up (imports), the median of ``cpu_time`` - ``cpu_s`` over the jobs short enough for
 Snakemake's benchmark to sample them to the end (it samples every 0.5 s for 15 s, then every 30 s,
 so its ``cpu_time`` misses up to 30 s of a longer job's end); a job without ``cpu_s`` (older
@@ -17,8 +20,8 @@ CPU cost per simulated second measured there; with ``--traffic`` (a results dir 
 ``tables/egos.csv`` lists the estimated sweep's egos, e.g. a run of the traffic stage only) at the
 real departures (and, without a measured eco_egos job, at the CPU per simulated second of that
 dir's base run: it drives the same eco vehicles).
-Not counted: the jobs outside runs, egos and traffic (GLOSA comparison runs, catalyst tool,
-figures), a few minutes of CPU.
+Not counted: the jobs outside runs, optimum references, egos and traffic (GLOSA comparison runs,
+catalyst tool, figures, tables), a few minutes of CPU.
 Estimated wall time at ``--jobs`` j: the traffic stage (serial) + (everything else) / j, i.e.
 perfect packing of independent jobs on j otherwise idle cores. Prints the table; no file written.
 """
@@ -32,8 +35,10 @@ from pathlib import Path
 import pandas as pd
 
 from iptm.config import load_config
-from iptm.run.sweep import SweepSetup, expand
+from iptm.pipeline.workflow import convergence_trips, optimum_trips
 from iptm.run.spec import parse_run_id
+from iptm.run.sweep import SweepSetup, expand, sweep_trips
+from iptm.traffic.ego import representative
 
 SERIAL = ("traffic_network", "traffic_simulate", "traffic_bins", "traffic_egos")
 
@@ -66,6 +71,9 @@ def measured(res: Path) -> pd.DataFrame:
     for p in sorted((bench / "runs").glob("*.tsv")):
         s = _summary(res / "runs" / p.stem / "summary.json")
         rows.append({"job": p.stem, "class": _run_class(p.stem), "own_cpu_s": s.get("cpu_s"), **_tsv(p)})
+    for p in sorted((bench / "optimum_refine").glob("*.tsv")):
+        s = _summary(res / "optimum" / "refine" / f"{p.stem}.json")
+        rows.append({"job": p.stem, "class": "optimum_refine", "own_cpu_s": s.get("total_cpu_s"), **_tsv(p)})
     p = bench / "eco_egos.tsv"
     if p.is_file():
         # the ego counterfactuals: one carrier run, forked just before each ego departs; each
@@ -104,8 +112,14 @@ def main() -> None:
     m = pd.concat(parts, ignore_index=True)
     m.attrs["startup_cpu_s"] = float(pd.Series([p.attrs["startup_cpu_s"] for p in parts]).median())
     cfg = load_config(a.overrides)
-    runs = expand(SweepSetup.from_config(cfg))
-    counts = pd.Series([_run_class(r.run_id) for r in runs]).value_counts()
+    sweep = SweepSetup.from_config(cfg)
+    runs = expand(sweep)
+    # the optimum references, as optimum.smk plans them
+    opt = optimum_trips(sweep, runs, representative(sweep_trips(sweep)))
+    counts = pd.concat([pd.Series([_run_class(r.run_id) for r in runs]).value_counts(),
+                        pd.Series({"run dp": len(opt), "run ecms": len(opt),
+                                   "optimum_refine": len(convergence_trips(sweep, opt))})])
+    counts = counts[counts > 0]
     rows = []
     for cls, n in counts.items():
         g = m[m["class"] == cls]

@@ -10,5 +10,11 @@ ego_energy_quantiles: [0.1, 0.3, 0.5, 0.7, 0.9]
 # (q50) only: 20 DP + 20 A-ECMS runs instead of 100 + 100 (a DP costs about an MPC run of CPU); the
 # savings statistics read the closed-loop runs only. `sweep.optimum=all` for every ego.
 optimum: representative
+# The DP's grid-convergence check (the DP again on the refined grid, optimum_refine, 73 s CPU per
+# trip) on the paper's bins only: 4 refined DPs instead of 20. Ours, a full run of this sweep (all 20
+# optimum trips checked): the default grid within -0.081 .. +0.063 % of its refinement on every trip
+# (tables/optimum_convergence.csv), for 1,457 s CPU, 13 % of the sweep's. Bins 1-6, 9, 10 then
+# have no stated grid error in optimum_gap.csv (NaN). `sweep.convergence_bins=null` checks every trip.
+convergence_bins: [7, 8]
 runs:
   - {cases: [A, B, C, II, III, IV], h_r: [5, 20]}

@@ -225,6 +225,31 @@ def test_conditions_table_per_ambient_and_start():
     assert (b.h_r == 5).all() and (b.n == 1).all()
 
 
+def test_grid_convergence_checked_only_on_the_bins_asked():
+    """bins_all re-solves the DP on the refined grid for the paper's bins only (4 of its 20 optimum
+    trips); null checks every optimum trip, the paper sweep checks all of its own; a bin outside
+    the sweep is refused by name."""
+    from iptm.pipeline.workflow import convergence_trips, optimum_trips
+    from iptm.run.sweep import sweep_trips
+    from iptm.traffic.ego import representative
+
+    def trips(over):
+        s = SweepSetup.from_config(load_config(over))
+        opt = optimum_trips(s, expand(s), representative(sweep_trips(s)))
+        return opt, convergence_trips(s, opt)
+
+    opt, conv = trips(["sweep=bins_all"])
+    assert len(opt) == 20
+    assert conv == [(f"bin{b}_q50", d) for b in (7, 8) for d in ("eco", "normal")]
+    opt, conv = trips(["sweep=bins_all", "sweep.convergence_bins=null"])
+    assert conv == opt and len(conv) == 20
+    opt, conv = trips([])
+    assert conv == opt == [(f"bin{b}", d) for b in (7, 8) for d in ("eco", "normal")]
+    for bad in ("[3]", "[]", "[7,7]"):
+        with pytest.raises(ConfigError, match="convergence_bins"):
+            load_config([f"sweep.convergence_bins={bad}"])
+
+
 def test_optimum_only_on_the_representative_egos_where_asked():
     """bins_all asks for the DP and A-ECMS on each bin's representative (q50) ego only: 10 bins x
     (normal, eco) = 20 trips; `sweep.optimum=all` gives every ego's 100; the paper sweep's single

@@ -9,6 +9,7 @@ from iptm.run.spec import SOLVERS, run_id, solver_tag
 OPT_TRIPS = wf.optimum_trips(SWEEP, RUNS, REP)   # every ego trip, or each bin's representative (sweep.optimum)
 GAP_RUN_IDS = [r.run_id for r in RUNS if (r.trip, r.drive) in set(OPT_TRIPS)]
 DP_RUN_IDS = [run_id(t, d, "dp") for t, d in OPT_TRIPS]
+CONV_TRIPS = wf.convergence_trips(SWEEP, OPT_TRIPS)   # those re-solved on the refined grid (sweep.convergence_bins)
 ECMS_RUN_IDS = [run_id(t, d, "ecms") for t, d in OPT_TRIPS]
 MPC_RUN_IDS = [r.run_id for r in RUNS if r.controller == "mpc"]
 # solver x initialisation; the config's own combination is the ordinary (untagged) run
@@ -64,10 +65,11 @@ rule optimum_refine:
 
 
 rule optimum_convergence:
-    """The DP's grid convergence on every trip: default vs refined grid, V_0 beside the policy's value."""
+    """The DP's grid convergence on the checked trips (every optimum trip unless
+    sweep.convergence_bins): default vs refined grid, V_0 beside the policy's value."""
     input:
-        default=expand(f"{RES}/runs/{{run_id}}/summary.json", run_id=DP_RUN_IDS),
-        refined=[f"{RES}/optimum/refine/{t}-{d}.json" for t, d in OPT_TRIPS],
+        default=[f"{RES}/runs/{run_id(t, d, 'dp')}/summary.json" for t, d in CONV_TRIPS],
+        refined=[f"{RES}/optimum/refine/{t}-{d}.json" for t, d in CONV_TRIPS],
         code=script_code("../scripts/optimum_convergence.py"),
     output:
         csv=f"{RES}/tables/optimum_convergence.csv",

@@ -287,6 +287,15 @@ def optimum_trips(s: SweepSetup, runs: Iterable[Any], rep: Mapping[int, str]) ->
     return sorted(pairs)
 
 
+def convergence_trips(s: SweepSetup, opt_trips: Iterable[tuple[str, str]]) -> list[tuple[str, str]]:
+    """The optimum trips whose DP is solved again on the refined grid (rule optimum_refine):
+    those of ``sweep.convergence_bins``, or every one when it is null."""
+    from iptm.traffic.ego import label_bin
+
+    bins = s.sweep.convergence_bins
+    return [(t, d) for t, d in opt_trips if bins is None or label_bin(t) in bins]
+
+
 # -- Snakemake's own config ------------------------------------------------------------------
 SNAKEMAKE_KEYS = ("results_dir", "overrides", "seed")
 

@@ -61,7 +61,8 @@ class SweepConfig(Strict):
     """A sweep: bins x the ego trips of each bin (conf/ego; ``ego_energy_quantiles`` gives several
     egos per bin) x blocks of cases and horizons x conditions (empty: the conditions group only;
     otherwise each variant, a variant equal to the conditions group running untagged); the DP and
-    A-ECMS references on every ego trip or on each bin's representative ego (``optimum``)."""
+    A-ECMS references on every ego trip or on each bin's representative ego (``optimum``), the
+    DP's grid-convergence check on those of some bins (``convergence_bins``) or all."""
     name: str
     bins: list[int] = Field(min_length=1)
     runs: list[SweepBlock] = Field(min_length=1)
@@ -70,6 +71,9 @@ class SweepConfig(Strict):
     # which ego trips get the DP optimum and A-ECMS references (optimum_gap): every ego trip of the
     # sweep, or each bin's representative ego only (the one the per-bin figures draw)
     optimum: Literal["all", "representative"] = "all"
+    # the bins whose optimum trips also get the DP on the refined grid (dp.check_refine), for the
+    # convergence table and the gap table's stated grid error; null: every optimum trip
+    convergence_bins: list[int] | None = None
     # controllers of the catalogue (the config's ``controllers``, conf/controller/, e.g. a user's
     # plug-in) run in every case of the sweep beside the cases' own: one without a preview on each
     # (trip, drive, condition) of the runs, one with a preview on each run that has a preview (its
@@ -86,6 +90,11 @@ class SweepConfig(Strict):
             raise ValueError(f"bins={self.bins} contain duplicates")
         if len(set(self.controllers)) != len(self.controllers):
             raise ValueError(f"controllers={self.controllers} contain duplicates")
+        if self.convergence_bins is not None:
+            stray = [b for b in self.convergence_bins if b not in self.bins]
+            if stray or not self.convergence_bins or len(set(self.convergence_bins)) != len(self.convergence_bins):
+                raise ValueError(f"convergence_bins={self.convergence_bins}: allowed: null (every optimum "
+                                 f"trip) or distinct bins of the sweep's bins {self.bins}")
         tags = [c.tag for c in self.conditions]
         dup = sorted({t for t in tags if tags.count(t) > 1})
         if dup:
