@@ -227,8 +227,8 @@ def test_conditions_table_per_ambient_and_start():
 
 def test_grid_convergence_checked_only_on_the_bins_asked():
     """bins_all re-solves the DP on the refined grid for the paper's bins only (4 of its 20 optimum
-    trips); null checks every optimum trip, the paper sweep checks all of its own; a bin outside
-    the sweep is refused by name."""
+    trips); null checks every optimum trip, the paper sweep checks all of its own; a sweep cut to
+    bin 7 checks bin 7's; a bin that does not exist or a repeated one is refused by name."""
     from iptm.pipeline.workflow import convergence_trips, optimum_trips
     from iptm.run.sweep import sweep_trips
     from iptm.traffic.ego import representative
@@ -245,9 +245,17 @@ def test_grid_convergence_checked_only_on_the_bins_asked():
     assert conv == opt and len(conv) == 20
     opt, conv = trips([])
     assert conv == opt == [(f"bin{b}", d) for b in (7, 8) for d in ("eco", "normal")]
-    for bad in ("[3]", "[]", "[7,7]"):
-        with pytest.raises(ConfigError, match="convergence_bins"):
-            load_config([f"sweep.convergence_bins={bad}"])
+    _, conv = trips(["sweep=bins_all", "sweep.bins=[7]"])
+    assert conv == [("bin7_q50", "eco"), ("bin7_q50", "normal")]
+    assert trips(["sweep=bins_all", "sweep.convergence_bins=[]"])[1] == []
+    # nothing checked: the table is its header, and the gap table gets no grid error (NaN)
+    from io import StringIO
+
+    from iptm.optimum.convergence import convergence_table, grid_errors
+    assert grid_errors(pd.read_csv(StringIO(convergence_table([]).to_csv(index=False)))) == {}
+    for bad, says in (("[11]", "do not exist"), ("[0]", "numbered from 1"), ("[7,7]", "distinct")):
+        with pytest.raises(ConfigError, match=f"convergence_bins.*{says}"):
+            load_config(["sweep=bins_all", f"sweep.convergence_bins={bad}"])
 
 
 def test_optimum_only_on_the_representative_egos_where_asked():

@@ -23,6 +23,7 @@ def _bins(cfg: Mapping[str, Any]) -> list[str]:
                     f"signal cycle traffic.cycle_s = {cycle} (the bins split one cycle)")
     allowed = f"1..{n} (forecast.n_bins = {n})"
     for key, values in (("ego.bins", ego["bins"]), ("sweep.bins", sweep["bins"]),
+                        ("sweep.convergence_bins", sweep.get("convergence_bins") or []),
                         ("ego.per_bin[].bin", [r["bin"] for r in ego.get("per_bin", [])])):
         bad = [b for b in values if not 1 <= b <= n]
         if bad:

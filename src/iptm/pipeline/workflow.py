@@ -289,7 +289,8 @@ def optimum_trips(s: SweepSetup, runs: Iterable[Any], rep: Mapping[int, str]) ->
 
 def convergence_trips(s: SweepSetup, opt_trips: Iterable[tuple[str, str]]) -> list[tuple[str, str]]:
     """The optimum trips whose DP is solved again on the refined grid (rule optimum_refine):
-    those of ``sweep.convergence_bins``, or every one when it is null."""
+    those in the bins of ``sweep.convergence_bins`` (a listed bin the sweep does not run has none),
+    or every one when it is null."""
     from iptm.traffic.ego import label_bin
 
     bins = s.sweep.convergence_bins

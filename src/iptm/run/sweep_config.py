@@ -72,7 +72,8 @@ class SweepConfig(Strict):
     # sweep, or each bin's representative ego only (the one the per-bin figures draw)
     optimum: Literal["all", "representative"] = "all"
     # the bins whose optimum trips also get the DP on the refined grid (dp.check_refine), for the
-    # convergence table and the gap table's stated grid error; null: every optimum trip
+    # convergence table and the gap table's stated grid error; null: every optimum trip. A listed
+    # bin the sweep does not run has no trip to check (`sweep=bins_all sweep.bins=[7]` checks bin 7)
     convergence_bins: list[int] | None = None
     # controllers of the catalogue (the config's ``controllers``, conf/controller/, e.g. a user's
     # plug-in) run in every case of the sweep beside the cases' own: one without a preview on each
@@ -90,11 +91,10 @@ class SweepConfig(Strict):
             raise ValueError(f"bins={self.bins} contain duplicates")
         if len(set(self.controllers)) != len(self.controllers):
             raise ValueError(f"controllers={self.controllers} contain duplicates")
-        if self.convergence_bins is not None:
-            stray = [b for b in self.convergence_bins if b not in self.bins]
-            if stray or not self.convergence_bins or len(set(self.convergence_bins)) != len(self.convergence_bins):
-                raise ValueError(f"convergence_bins={self.convergence_bins}: allowed: null (every optimum "
-                                 f"trip) or distinct bins of the sweep's bins {self.bins}")
+        cb = self.convergence_bins
+        if cb is not None and (len(set(cb)) != len(cb) or any(b < 1 for b in cb)):
+            raise ValueError(f"convergence_bins={cb}: allowed: null (every optimum trip) or distinct bins "
+                             f"numbered from 1 (the upper end: iptm.config.cross)")
         tags = [c.tag for c in self.conditions]
         dup = sorted({t for t in tags if tags.count(t) > 1})
         if dup:
