@@ -103,8 +103,8 @@ def test_a_failed_warm_solve_is_retried_from_its_last_iterate():
     """Warm solves cut at 3 iterations fail; the retry from the failed solve's last iterate (a few
     more iterations at a relaxed tolerance) rescues them: no fallback, each retry counted, and a
     retried step's iterations and time are the sum of its solves. The departure (cold) solve keeps
-    a budget of 20 x 3 = 60 iterations (cold_iter_factor scales the cut max_iter): a
-    cold solve has no retry, and a failed one leaves nothing to warm-start from."""
+    a budget of 20 x 3 = 60 iterations (cold_iter_factor scales the cut max_iter) and needs no
+    retry."""
     ov = ["mpc.solver_options.fatrop.max_iter=3", "mpc.cold_iter_factor=20",
           "mpc.fallback.retries=[{start: last, max_iter: 60, tol: 1e-3}]", "mpc.compile.mode=off"]
     r = execute_run(run_setup(MPC5, load_config(ov)), _trace(30))
@@ -117,6 +117,23 @@ def test_a_failed_warm_solve_is_retried_from_its_last_iterate():
     cfg0 = load_config([*ov[:2], "mpc.fallback.retries=[]", "mpc.compile.mode=off"])
     r0 = execute_run(run_setup(MPC5, cfg0), _trace(30))
     assert r0.summary["fallbacks"] > 0
+    assert r.summary["mpc_departure_retries"] == 0 and r.summary["mpc_departure_iters"] <= 60
+
+
+def test_a_failed_departure_solve_is_retried_so_that_step_0_has_a_plan():
+    """A departure solve cut at 3 iterations (cold_iter_factor 1) fails; its retry from the last
+    iterate, still parked, gives step 0 a plan to warm-start from: step 0 is not a fallback, and the
+    departure's iterations are the sum of both solves. Without the retry the departure leaves no
+    plan, and step 0 (a cold solve at the same 3-iteration budget, no retry) falls back."""
+    ov = ["mpc.solver_options.fatrop.max_iter=3", "mpc.cold_iter_factor=1", "mpc.compile.mode=off"]
+    r = execute_run(run_setup(MPC5, load_config(
+        [*ov, "mpc.fallback.retries=[{start: last, max_iter: 60, tol: 1e-3}]"])), _trace(10))
+    s = r.summary
+    assert s["mpc_departure_retries"] == 1 and 3 < s["mpc_departure_iters"] <= 63
+    assert r.trajectory["mpc_fallback"].iloc[0] == "none"
+    r0 = execute_run(run_setup(MPC5, load_config([*ov, "mpc.fallback.retries=[]"])), _trace(10))
+    assert r0.summary["mpc_departure_retries"] == 0 and r0.summary["mpc_departure_iters"] == 3
+    assert r0.trajectory["mpc_fallback"].iloc[0] != "none"
 
 
 def _warm_cold(vehicle, steps, overrides=()):

@@ -79,6 +79,7 @@ class MPCStats:
     departure_cpu_ms: float | None = None
     departure_iters: int | None = None
     departure_status: str | None = None
+    departure_retries: int = 0             # fallback.retries the departure solve needed
 
 
 class MPCController:
@@ -269,13 +270,39 @@ class MPCController:
         solves while parked. Stored as the plan the step-0 solve warm-starts from; its time is
         recorded apart from the on-road steps. Returns whether it succeeded."""
         nlp, sp, pv, res, w, status, success, iters, solve_ms = self.solve(0, state, warm=False, preview=preview)
+        cpu_ms = self.last_cpu_ms
+        # a failed departure solve retries as an on-road one does (fallback.retries, from its last
+        # iterate), still parked: else step 0 has no plan to warm-start from and pays a cold solve
+        # of cold_iter_factor x max_iter on the road (bin8-eco-mpc-estimated-hr20: 181 and 166
+        # iterations at steps 0 and 1, the worst steps of the paper runs)
+        (nlp, sp, pv, res, w, status, success, iters, solve_ms, cpu_ms,
+         retried) = self._retry(0, state, preview, nlp, sp, pv, res, w, status, success, iters, solve_ms, cpu_ms)
         st = self.stats
-        st.departure_ms, st.departure_cpu_ms = solve_ms, self.last_cpu_ms
-        st.departure_iters, st.departure_status = iters, status
+        st.departure_ms, st.departure_cpu_ms = solve_ms, cpu_ms
+        st.departure_iters, st.departure_status, st.departure_retries = iters, status, retried
         if success:
             self._store(nlp, res, w, sp, state.t_s)
-        log.info("MPC departure solve: %s, %d iterations, %.1f ms", status, iters, solve_ms)
+        log.info("MPC departure solve: %s, %d iterations (%d retries), %.1f ms", status, iters, retried, solve_ms)
         return success
+
+    def _retry(self, k: int, state: PlantState, preview: Preview | None, nlp, sp, pv, res, w, status: str,
+               success: bool, iters: int, solve_ms: float, cpu_ms: float):
+        """After a failed solve: ``fallback.retries`` in order, cheapest first, until one succeeds
+        (from the failed solve's last iterate, the shifted plan or cold, as each says). Returns the
+        last solve's (nlp, stage params, preview, result, solution, status, success), the summed
+        iterations, wall and CPU ms, and how many retries ran."""
+        retried = 0
+        for i, r in enumerate(self.cfg.fallback.retries):
+            if success:
+                break
+            last = None
+            if r.start == "last" and res is not None and w is not None and np.all(np.isfinite(w)):
+                last = (w, np.asarray(res["lam_x"]).ravel(), np.asarray(res["lam_g"]).ravel())
+            nlp, sp, pv, res, w, status, success, it2, ms2 = self.solve(
+                k, state, warm=r.start != "cold", solver=f"retry{i}", start=last, preview=preview)
+            iters, solve_ms, retried = iters + max(it2, 0), solve_ms + ms2, i + 1
+            cpu_ms += self.last_cpu_ms
+        return nlp, sp, pv, res, w, status, success, iters, solve_ms, cpu_ms, retried
 
     def command(self, k: int, state: PlantState, preview: Preview | None = None) -> Command:
         """The engine request of step k (``preview``: this step's, else built from the builder)."""
@@ -285,18 +312,10 @@ class MPCController:
         cpu_ms = self.last_cpu_ms
         retried = 0
         if self._prev is not None and self.cfg.warm_start:
-            # a failed warm-started solve: the retries, cheapest first, until one succeeds
-            for i, r in enumerate(self.cfg.fallback.retries):
-                if success:
-                    break
-                last = None
-                if r.start == "last" and res is not None and w is not None and np.all(np.isfinite(w)):
-                    last = (w, np.asarray(res["lam_x"]).ravel(), np.asarray(res["lam_g"]).ravel())
-                nlp, sp, pv, res, w, status, success, it2, ms2 = self.solve(
-                    k, state, warm=r.start != "cold", solver=f"retry{i}", start=last, preview=preview)
-                iters, solve_ms, retried = iters + max(it2, 0), solve_ms + ms2, i + 1
-                cpu_ms += self.last_cpu_ms
-                self.stats.retries += 1
+            (nlp, sp, pv, res, w, status, success, iters, solve_ms, cpu_ms,
+             retried) = self._retry(k, state, preview, nlp, sp, pv, res, w, status, success, iters, solve_ms, cpu_ms)
+            self.stats.retries += retried
+            for i in range(retried):
                 self.stats.retry_kinds[f"retry{i}"] = self.stats.retry_kinds.get(f"retry{i}", 0) + 1
         self.stats.solve_ms.append(solve_ms)
         self.stats.solve_cpu_ms.append(cpu_ms)

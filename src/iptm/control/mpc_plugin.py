@@ -60,6 +60,7 @@ class MPCPlugin:
                     "mpc_departure_ms": st.departure_ms,
                     "mpc_departure_cpu_ms": st.departure_cpu_ms,
                     "mpc_departure_iters": st.departure_iters,
+                    "mpc_departure_retries": int(st.departure_retries),
                     "load1_mean": float(np.mean(st.load1)) if st.load1 else None,
                     "load1_max": float(np.max(st.load1)) if st.load1 else None})
         return out
