@@ -132,11 +132,11 @@ known_misses:
     baseline's thermal-rule overhead (R1, R4: I is 15.53 / 13.85 % above its DP optimum). The mean
     is over the band by bin 7's saving; bin 8's is lowered by R3's ego.
   R11: >-
-    Three of the four bin-8 eco MPC runs leave T_cat 1.37 C below its 250 C bound (t_cat_min_c
-    248.63, summary.csv) at the trip start: the trip starts with T_cat exactly at the bound (T_cat0 =
-    250 C) while braking engine-off, the catalyst cools, and the MPC starts the engine a few seconds
-    in; the same 1.37 C with both previews at H_r 5 and the exact one at H_r 20 (the estimated one at
-    H_r 20 holds 250 C), so it is the first steps' decision with the soft bound's penalty. SOC stays within its limits and ends within 0.27 % of
+    The bin-8 eco MPC runs leave T_cat 1.37 C below its 250 C bound (t_cat_min_c 248.63,
+    summary.csv) at the trip start: the trip starts with T_cat exactly at the bound (T_cat0 = 250 C)
+    while braking engine-off, the catalyst cools, and the MPC starts the engine a few seconds in; the
+    same 1.37 C in every preview and horizon, so it is the first steps' decision with the soft
+    bound's penalty, not the preview. SOC stays within its limits and ends within 0.27 % of
     SOC_init.
 
 # (b) regression against our own committed reference (tests/reference/*.csv), per column:

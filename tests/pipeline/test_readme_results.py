@@ -61,6 +61,10 @@ def test_blocks_from_the_tables():
     # the check verdict: R1 is a known miss in conf/tolerances.yaml; R12's value is the machine's
     assert "| R1 | B vs A | 2.3 % | bin 7: 8.89 % | known miss |" in status
     assert "median 9.21" not in status and "| R12 | solve time | 10 ms | machine-dependent" in status
+    # nor its verdict: R12 passes here (its table says pass) and would miss on a busier machine
+    assert "| R12 | solve time | 10 ms | machine-dependent: `tables/claims.csv` | benchmark, not failed: " in status
+    assert rd.reproduction_status(_claims().assign(verdict=["miss", "pass", "miss"]), TOL) == \
+        rd.reproduction_status(_claims(), TOL)
     assert "engine-on \\| ratio" in status                                   # a | in a cell is escaped
     assert "| MPC, exact preview | 2 | 0.8 .. 1.04 | -0.6 .. 0.35 |" in g["optimum_gap"]
     assert "| rule-based baseline | 1 | 10.8 .. 10.8 |" in g["optimum_gap"] and "| dp" not in g["optimum_gap"]
