@@ -28,7 +28,7 @@ from pathlib import Path
 from snakemake.utils import validate
 
 from iptm.io import clean_stale_tmp
-from iptm.pipeline import cpu_kernels
+from iptm import cpu_kernels
 from iptm.pipeline import workflow as wf
 from iptm.run.sweep import SweepSetup
 from iptm.run.sweep import expand as expand_runs

@@ -9,7 +9,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash tools/install.sh
-eval "$(.venv/bin/python -m iptm.pipeline.cpu_kernels)"  # the same numpy kernels on every CPU kind
+eval "$(.venv/bin/python -m iptm.cpu_kernels)"  # the same numpy kernels on every CPU kind
 bash tools/lint.sh
 .venv/bin/snakemake -j2 all check
 IPTM_TEST_RUN=paper IPTM_TEST_CHECKOUT="$PWD" exec .venv/bin/python -m pytest -n 2 --dist loadgroup "$@"

@@ -1,4 +1,4 @@
-"""The kernel pin (iptm.pipeline.cpu_kernels): a process started with it imports numpy without a
+"""The kernel pin (iptm.cpu_kernels): a process started with it imports numpy without a
 warning (a name outside numpy's dispatch targets is only a warning, and then nothing is pinned)
 and runs none of the targets it names, on any CPU; a value the user set is kept."""
 from __future__ import annotations
@@ -8,7 +8,7 @@ import os
 import subprocess
 import sys
 
-from iptm.pipeline import cpu_kernels
+from iptm import cpu_kernels
 
 PROBE = ("import json; from numpy._core._multiarray_umath import __cpu_dispatch__, __cpu_features__; "
          "print(json.dumps({'dispatch': list(__cpu_dispatch__), "
@@ -50,3 +50,14 @@ def test_shell_exports_are_the_pinned_values_quoted_for_the_shell_and_keep_a_use
     assert out.stdout == "X86_V4 AVX512_ICL AVX512_SPR|Haswell"
     mine = cpu_kernels.shell_exports({**env, "OPENBLAS_CORETYPE": "Zen"})
     assert "export OPENBLAS_CORETYPE=Zen" in mine and "X86_V4" in mine
+
+
+def test_importing_iptm_before_numpy_pins_the_kernels_and_after_it_changes_nothing():
+    env = {k: v for k, v in os.environ.items() if k not in cpu_kernels.PINNED_ENV}
+    probe = ("import os, json; {first}; from numpy._core._multiarray_umath import __cpu_features__ as f; "
+             "print(json.dumps([os.environ.get('NPY_DISABLE_CPU_FEATURES'), f.get('X86_V4')]))")
+    run = lambda first: json.loads(subprocess.run(  # noqa: E731
+        [sys.executable, "-W", "error", "-c", probe.format(first=first)], env=env, capture_output=True,
+        text=True, timeout=120, check=True).stdout)
+    assert run("import iptm, numpy") == [cpu_kernels.PINNED_ENV["NPY_DISABLE_CPU_FEATURES"], False]
+    assert run("import numpy, iptm")[0] is None

@@ -18,7 +18,7 @@ import pandas as pd
 import pytest
 from pipeline_helpers import OVERRIDES, REFERENCE, RESULTS, SNAKEMAKE, planned_jobs, smk
 
-from iptm.pipeline import cpu_kernels
+from iptm import cpu_kernels
 from iptm.report.tables import TIMING_COLUMNS
 
 pytestmark = pytest.mark.slow
@@ -216,7 +216,7 @@ def test_each_run_records_package_versions_and_git_commit(res):
     assert prov["packages"]["casadi"] == metadata.version("casadi")
     assert prov["packages"]["eclipse-sumo"] == metadata.version("eclipse-sumo")
     assert prov["python"].count(".") == 2
-    # the Snakefile's kernel pin reached the job (iptm.pipeline.cpu_kernels): numpy ran no
+    # the Snakefile's kernel pin reached the job (iptm.cpu_kernels): numpy ran no
     # AVX-512 target, OpenBLAS the Haswell core, whatever the CPU
     assert prov["kernels"]["pinned_env"] == cpu_kernels.PINNED_ENV
     assert not set(prov["kernels"]["numpy_dispatch_in_use"]) & set(

@@ -1,5 +1,5 @@
 """What made a result: versions of the key packages, Python, the numpy kernels in use
-(iptm.pipeline.cpu_kernels), and the git commit of the checkout.
+(iptm.cpu_kernels), and the git commit of the checkout.
 
 Written beside each run (``runs/<run_id>/provenance.json``) so a result folder says which code and
 libraries produced it. The commit comes from ``git rev-parse`` in the working directory (the
@@ -14,7 +14,7 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any
 
-from iptm.pipeline.cpu_kernels import kernels_in_use
+from iptm.cpu_kernels import kernels_in_use
 
 KEY_PACKAGES = ("iptm", "numpy", "scipy", "pandas", "pyarrow", "casadi", "hydra-core", "omegaconf",
                 "pydantic", "snakemake", "eclipse-sumo", "libsumo", "sumolib", "matplotlib")
