@@ -29,11 +29,16 @@ the user has already set is kept.
 from __future__ import annotations
 
 import os
+import platform
 import shlex
 from collections.abc import MutableMapping
 from typing import Any
 
-PINNED_ENV: dict[str, str] = {
+# The pin is for x86-64, where the CPU kinds differ in AVX-512. Elsewhere (aarch64: Apple silicon,
+# Graviton) these names mean nothing (numpy would warn at every import, OpenBLAS has no Haswell
+# core): nothing is pinned there, and its results are a kind of their own.
+X86_64 = platform.machine().lower() in {"x86_64", "amd64"}
+PINNED_ENV: dict[str, str] = {} if not X86_64 else {
     # numpy 2.4's AVX-512 dispatch targets (its __cpu_dispatch__ is X86_V3 X86_V4 AVX512_ICL
     # AVX512_SPR; X86_V4 is AVX-512 F/CD/VL/BW/DQ). A name outside that list is not an error but
     # a warning and no pin at all (older numpy's AVX512F / AVX512_SKX names are such names):

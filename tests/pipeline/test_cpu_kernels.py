@@ -1,6 +1,7 @@
 """The kernel pin (iptm.cpu_kernels): a process started with it imports numpy without a
 warning (a name outside numpy's dispatch targets is only a warning, and then nothing is pinned)
-and runs none of the targets it names, on any CPU; a value the user set is kept."""
+and runs none of the targets it names, on any x86-64 CPU; a value the user set is kept; on
+other architectures nothing is pinned."""
 from __future__ import annotations
 
 import json
@@ -8,7 +9,11 @@ import os
 import subprocess
 import sys
 
+import pytest
+
 from iptm import cpu_kernels
+
+x86_only = pytest.mark.skipif(not cpu_kernels.X86_64, reason="the pin is for x86-64 CPUs only")
 
 PROBE = ("import json; from numpy._core._multiarray_umath import __cpu_dispatch__, __cpu_features__; "
          "print(json.dumps({'dispatch': list(__cpu_dispatch__), "
@@ -22,6 +27,7 @@ def _probe(env: dict[str, str]) -> dict[str, list[str]]:
     return json.loads(out.stdout)
 
 
+@x86_only
 def test_a_pinned_process_runs_none_of_the_named_targets_and_numpy_accepts_every_name():
     env = {k: v for k, v in os.environ.items() if k not in cpu_kernels.PINNED_ENV}
     cpu_kernels.pin(env)
@@ -32,6 +38,7 @@ def test_a_pinned_process_runs_none_of_the_named_targets_and_numpy_accepts_every
     assert [t for t in seen["dispatch"] if t not in named] == ["X86_V3"]   # what is left: AVX2 + FMA3
 
 
+@x86_only
 def test_a_target_named_by_the_user_is_really_disabled_and_the_users_value_is_kept():
     # the mechanism itself, seen on any x86-64-v3 CPU: disabling X86_V3 turns it off
     env = {k: v for k, v in os.environ.items() if k not in cpu_kernels.PINNED_ENV}
@@ -42,6 +49,7 @@ def test_a_target_named_by_the_user_is_really_disabled_and_the_users_value_is_ke
     assert _probe(env)["on"] == []
 
 
+@x86_only
 def test_shell_exports_are_the_pinned_values_quoted_for_the_shell_and_keep_a_users_value():
     env = {k: v for k, v in os.environ.items() if k not in cpu_kernels.PINNED_ENV}
     show = '\nprintf "%s|%s" "$NPY_DISABLE_CPU_FEATURES" "$OPENBLAS_CORETYPE"'
@@ -52,6 +60,7 @@ def test_shell_exports_are_the_pinned_values_quoted_for_the_shell_and_keep_a_use
     assert "export OPENBLAS_CORETYPE=Zen" in mine and "X86_V4" in mine
 
 
+@x86_only
 def test_importing_iptm_before_numpy_pins_the_kernels_and_after_it_changes_nothing():
     env = {k: v for k, v in os.environ.items() if k not in cpu_kernels.PINNED_ENV}
     probe = ("import os, json; {first}; from numpy._core._multiarray_umath import __cpu_features__ as f; "
@@ -61,3 +70,21 @@ def test_importing_iptm_before_numpy_pins_the_kernels_and_after_it_changes_nothi
         text=True, timeout=120, check=True).stdout)
     assert run("import iptm, numpy") == [cpu_kernels.PINNED_ENV["NPY_DISABLE_CPU_FEATURES"], False]
     assert run("import numpy, iptm")[0] is None
+
+
+def test_elsewhere_nothing_is_pinned(monkeypatch):
+    """On aarch64 (Apple silicon, Graviton) the x86 names would only warn: the pin is empty there,
+    and pin() leaves the environment as it is."""
+    import importlib
+    import platform
+
+    monkeypatch.setattr(platform, "machine", lambda: "arm64")
+    try:
+        arm = importlib.reload(cpu_kernels)
+        env = {"PATH": "/bin"}
+        assert not arm.X86_64 and arm.PINNED_ENV == {} and arm.pin(env) == {} and env == {"PATH": "/bin"}
+        assert arm.shell_exports(env) == ""
+    finally:
+        monkeypatch.undo()
+        importlib.reload(cpu_kernels)
+    assert cpu_kernels.X86_64 == (platform.machine().lower() in {"x86_64", "amd64"})

@@ -219,9 +219,10 @@ def test_each_run_records_package_versions_and_git_commit(res):
     # the Snakefile's kernel pin reached the job (iptm.cpu_kernels): numpy ran no
     # AVX-512 target, OpenBLAS the Haswell core, whatever the CPU
     assert prov["kernels"]["pinned_env"] == cpu_kernels.PINNED_ENV
-    assert not set(prov["kernels"]["numpy_dispatch_in_use"]) & set(
-        cpu_kernels.PINNED_ENV["NPY_DISABLE_CPU_FEATURES"].split())
-    assert prov["kernels"]["openblas_core"] == "Haswell"
+    if cpu_kernels.X86_64:
+        assert not set(prov["kernels"]["numpy_dispatch_in_use"]) & set(
+            cpu_kernels.PINNED_ENV["NPY_DISABLE_CPU_FEATURES"].split())
+        assert prov["kernels"]["openblas_core"] == "Haswell"
     kept = os.environ.get("IPTM_TEST_CHECKOUT")
     if kept and (Path(kept) / ".git").exists():   # the run was made in that clone: a commit of its history
         commit = prov["git"]["commit"]
