@@ -27,8 +27,8 @@ from pathlib import Path
 
 from snakemake.utils import validate
 
-from iptm.io import clean_stale_tmp
 from iptm import cpu_kernels
+from iptm.io import clean_stale_tmp
 from iptm.pipeline import workflow as wf
 from iptm.run.sweep import SweepSetup
 from iptm.run.sweep import expand as expand_runs

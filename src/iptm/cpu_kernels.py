@@ -81,7 +81,7 @@ def _openblas_core() -> str | None:
             getter = getattr(lib, name, None)
             if getter is not None:
                 getter.restype = ctypes.c_char_p
-                return str(getter().decode())
+                return getter().decode()
     return None
 
 
