@@ -10,9 +10,6 @@ from pathlib import Path
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-from hydra import compose as hydra_compose
-from hydra import initialize_config_dir
-from hydra.errors import HydraException
 from omegaconf import OmegaConf, open_dict
 from omegaconf.errors import OmegaConfBaseException
 
@@ -33,6 +30,12 @@ def compose(overrides: Sequence[str] = (), config_dir: Path | str | None = None,
     the sweep ignores is an error too (see ``check_ignored_overrides``); from Python (a single MPC,
     a test) ``mpc.h_r`` is the horizon of that MPC and is always honoured.
     """
+    # Hydra is imported here, not at the top: a job that only reads a config it is handed (every
+    # run, by way of the schemas) would pay its 0.2 s import for nothing, 500 times in a sweep
+    from hydra import compose as hydra_compose
+    from hydra import initialize_config_dir
+    from hydra.errors import HydraException
+
     cdir = Path(config_dir).resolve() if config_dir is not None else CONF_DIR  # Hydra wants it absolute
     if not cdir.is_dir():
         raise ConfigError(f"config directory {str(cdir)!r} does not exist")
