@@ -9,7 +9,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash tools/install.sh
-eval "$(.venv/bin/python -m iptm.cpu_kernels)"  # the same numpy kernels on every CPU kind
+# the same numpy kernels on every CPU kind (-c, not -m: iptm imports the module first, and runpy warns)
+eval "$(.venv/bin/python -c "from iptm.cpu_kernels import shell_exports; print(shell_exports())")"
 bash tools/lint.sh
 .venv/bin/snakemake -j2 all check
 IPTM_TEST_RUN=paper IPTM_TEST_CHECKOUT="$PWD" exec .venv/bin/python -m pytest -n 2 --dist loadgroup "$@"

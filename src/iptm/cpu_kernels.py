@@ -22,7 +22,9 @@ are built with -O2 and no -march: none of them depends on the CPU.
 
 Both are read when the library loads, so they must be in the environment before the process
 imports numpy: the Snakefile sets them for every job it starts, ``tools/test.sh`` exports them
-for the test session (``eval "$(python -m iptm.cpu_kernels)"``), and importing ``iptm`` before
+for the test session (``eval "$(python -c 'from iptm.cpu_kernels import shell_exports;
+print(shell_exports())')"``: ``python -m iptm.cpu_kernels`` prints the same, but runpy warns that
+``iptm`` imported the module first), and importing ``iptm`` before
 numpy sets them in that process (``iptm/__init__.py``: a workflow script run on its own). A value
 the user has already set is kept.
 """
