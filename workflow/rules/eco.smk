@@ -34,6 +34,7 @@ rule eco_compare_run:
     params:
         traffic=CFG["traffic"],
         eco=CFG["eco"],
+    priority: 20  # a long job (longest first): started among the first ready, none is left for the end
     log:
         main=f"{RES}/logs/eco_compare_run_{{mode}}.log",
         sumo=f"{RES}/logs/eco_compare_run_{{mode}}_sumo.log",
@@ -63,6 +64,7 @@ rule eco_egos:
     params:
         traffic=CFG["traffic"],
         eco=CFG["eco"],
+    priority: 40  # the critical path: every eco run waits for it, so it starts before any ready run
     log:
         main=f"{RES}/logs/eco_egos.log",
         sumo=f"{RES}/logs/eco_egos_sumo.log",

@@ -31,6 +31,7 @@ rule optimum_run:
         run_id=r"[A-Za-z0-9_.]+-(normal|eco)-(dp|ecms)",
     params:
         cfg=lambda wc: wf.run_params(wc, CFG),
+    priority: 20  # a DP is the longest run: longest first, so that none is left for the end of a sweep
     log:
         f"{RES}/logs/runs/{{run_id}}.log",
     benchmark:
@@ -53,6 +54,7 @@ rule optimum_refine:
         drive="normal|eco",
     params:
         cfg=slices("vehicle", "conditions", "constraints", "plant", "dp"),
+    priority: 20  # a long job (longest first): started among the first ready, none is left for the end
     log:
         f"{RES}/logs/optimum_refine/{{trip}}-{{drive}}.log",
     benchmark:

@@ -8,6 +8,7 @@ jobs: 64
 rerun-incomplete: true
 latency-wait: 60
 scheduler: greedy                  # as workflow/profiles/default: no ILP over hundreds of ready jobs
+scheduler-greedy-omit-prioritize-by-temp-and-input: true   # as workflow/profiles/default: rank by priority alone
 max-jobs-per-timespan: 100/10s     # as workflow/profiles/default: re-select every 10 s, not every 1 s
 # sacct needs SLURM's accounting daemon; where there is none: --slurm-status-command squeue
 default-resources:
