@@ -47,6 +47,7 @@ rule traffic_simulate:
     params:
         traffic=CFG["traffic"],
         eco=CFG["eco"],
+    priority: 60  # the critical path: every later stage waits for this run, so it starts first
     log:
         main=f"{RES}/logs/traffic_simulate.log",
         sumo=f"{RES}/logs/traffic_simulate_sumo.log",
@@ -72,6 +73,7 @@ rule traffic_bins:
         stops=f"{RES}/bins/stops_intersection1.csv",
     params:
         forecast=CFG["forecast"],
+    priority: 60  # the critical path, as traffic_simulate
     log:
         f"{RES}/logs/traffic_bins.log",
     benchmark:
@@ -103,6 +105,7 @@ rule traffic_egos:
         vehicle=CFG["vehicle"],
         eco=CFG["eco"],
         ego_root=lambda wc, output: str(Path(output.ego[0]).parent.parent),  # RES/ego
+    priority: 60  # the critical path, as traffic_simulate
     log:
         f"{RES}/logs/traffic_egos.log",
     benchmark:
