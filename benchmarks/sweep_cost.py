@@ -13,7 +13,9 @@ measured jobs (robust to a contended machine, unlike wall time): the job's own `
 job's start-up (imports), the median of ``cpu_time`` - ``cpu_s`` over the jobs short enough for
 Snakemake's benchmark to sample them to the end (it samples every 0.5 s for 15 s, then every 30 s,
 so its ``cpu_time`` misses up to 30 s of a longer job's end); a job without ``cpu_s`` (older
-results) falls back to its ``cpu_time`` scaled by wall / (time of the last sample). The ego
+results) falls back to its ``cpu_time`` scaled by wall / (time of the last sample). The runs of a
+batch (rules run_<drive>: one job makes every run of one ego trip) share its job's wall and
+benchmark CPU by their own CPU. The ego
 counterfactuals (one job: a carrier run forked before each ego departs) cost the simulated time
 they need (the carrier to the last departure, each branch from its fork to its ego's exit) at the
 CPU cost per simulated second measured there; with ``--traffic`` (a results dir whose
@@ -35,7 +37,7 @@ from pathlib import Path
 import pandas as pd
 
 from iptm.config import load_config
-from iptm.pipeline.workflow import convergence_trips, optimum_trips
+from iptm.pipeline.workflow import BATCH_CONTROLLERS_EXCLUDED, convergence_trips, optimum_trips
 from iptm.run.spec import parse_run_id
 from iptm.run.sweep import SweepSetup, expand, sweep_trips
 from iptm.traffic.ego import representative
@@ -65,12 +67,39 @@ def _summary(p: Path) -> dict:
     return json.loads(p.read_text()) if p.is_file() else {}
 
 
+def batch_runs(res: Path) -> list[dict]:
+    """One row per run of the batches (rules run_<drive>, a job per ego trip and condition:
+    benchmarks/run_<drive>/<trip>[-<tag>].tsv): the run's own CPU, and its share (by own CPU) of
+    the job's wall and benchmark CPU, so that the job's start-up is spread over its runs."""
+    by_job: dict[tuple[str, str], list[tuple[str, float]]] = {}
+    for f in sorted((res / "runs").glob("*/summary.json")):
+        spec = parse_run_id(f.parent.name)
+        if spec.controller in BATCH_CONTROLLERS_EXCLUDED or spec.solver_variant:
+            continue
+        rule = f"run_{spec.drive}" + ("_conditions" if spec.tag else "")
+        job = spec.trip + (f"-{spec.tag}" if spec.tag else "")
+        by_job.setdefault((rule, job), []).append((spec.run_id, float(_summary(f)["cpu_s"])))
+    rows = []
+    for (rule, job), runs in sorted(by_job.items()):
+        p = res / "benchmarks" / rule / f"{job}.tsv"
+        if not p.is_file():
+            continue
+        t, own_sum = _tsv(p), sum(c for _, c in runs)
+        for rid, own in runs:
+            share = own / own_sum if own_sum > 0 else 1.0 / len(runs)
+            rows.append({"job": rid, "class": _run_class(rid), "own_cpu_s": own, "batch": f"{rule}/{job}",
+                         "wall_s": t["wall_s"] * share, "tsv_cpu_s": t["tsv_cpu_s"] * share,
+                         "batch_wall_s": t["wall_s"], "load": t["load"]})
+    return rows
+
+
 def measured(res: Path) -> pd.DataFrame:
     rows = []
     bench = res / "benchmarks"
-    for p in sorted((bench / "runs").glob("*.tsv")):
+    for p in sorted((bench / "runs").glob("*.tsv")):   # a run that is a job of its own: DP, A-ECMS
         s = _summary(res / "runs" / p.stem / "summary.json")
         rows.append({"job": p.stem, "class": _run_class(p.stem), "own_cpu_s": s.get("cpu_s"), **_tsv(p)})
+    rows += batch_runs(res)
     for p in sorted((bench / "optimum_refine").glob("*.tsv")):
         s = _summary(res / "optimum" / "refine" / f"{p.stem}.json")
         rows.append({"job": p.stem, "class": "optimum_refine", "own_cpu_s": s.get("total_cpu_s"), **_tsv(p)})
@@ -91,9 +120,11 @@ def measured(res: Path) -> pd.DataFrame:
             rows.append({"job": name, "class": name, "own_cpu_s": s.get("cpu_s"), **_tsv(p)})
     df = pd.DataFrame(rows)
     own = pd.to_numeric(df["own_cpu_s"], errors="coerce")
-    full = (df["wall_s"] <= 15.0) & own.notna()
+    # a batch's runs are sampled to the end only if the whole job is
+    job_wall = df["batch_wall_s"].fillna(df["wall_s"]) if "batch_wall_s" in df else df["wall_s"]
+    full = (job_wall <= 15.0) & own.notna()
     startup = float((df.loc[full, "tsv_cpu_s"] - own[full]).median()) if full.any() else 0.0
-    scaled = df["tsv_cpu_s"] * df["wall_s"] / df["wall_s"].map(_last_sample_s)
+    scaled = df["tsv_cpu_s"] * job_wall / job_wall.map(_last_sample_s)
     df["cpu_s"] = (own + startup).where(own.notna(), scaled)
     df.attrs["startup_cpu_s"] = startup
     return df

@@ -84,7 +84,7 @@ def test_vehicle_change_reruns_what_uses_the_vehicle(checkout):
         "cycle_baseline": 1, "cycle_figure": 1, "plant_calibration": 1,
         "catalyst_standin_drive": 6, "catalyst_identify": 1, "catalyst_validate": 1, "catalyst_figure": 1,
         "traffic_egos": 1, "eco_egos": 1, "traffic_figures": 1, "eco_figures": 1, "eco_following": 1,
-        "eco_table": 1, "mpc_compile": 1, "run": 16, "optimum_run": 8, "optimum_gap": 1,
+        "eco_table": 1, "mpc_compile": 1, "run_normal": 2, "run_eco": 2, "optimum_run": 8, "optimum_gap": 1,
         "optimum_refine": 4, "optimum_convergence": 1, "summary_table": 1,
         "claims_table": 1, "tolerance_check": 1, "paper_figures": 1, "trajectory_figure": 4,
         "preview_figure": 1, "figure_index": 1, "report_pages": 1, "readme_results": 1, "all": 1,
@@ -112,7 +112,8 @@ def _equal_frames(a: pd.DataFrame, b: pd.DataFrame, skip=()) -> None:
     pd.testing.assert_frame_equal(a[cols], b[cols], check_exact=True)
 
 
-KILL_RUNS = ["bin8-normal-rule", "bin8-normal-mpc-exact-hr5", "bin8-normal-mpc-estimated-hr5"]
+KILL_RUNS = ["bin8-normal-mpc-estimated-hr5", "bin8-normal-mpc-exact-hr5", "bin8-normal-rule"]  # one job's,
+# in the order it makes them (rule run_normal: every normal run of bin8)
 
 
 def test_kill9_then_unlock_and_rerun_incomplete_equals_uninterrupted(checkout, res):
@@ -120,7 +121,7 @@ def test_kill9_then_unlock_and_rerun_incomplete_equals_uninterrupted(checkout, r
     shutil.copytree(res, kres)
     for rid in KILL_RUNS:
         shutil.rmtree(kres / "runs" / rid)
-        (kres / "logs" / "runs" / f"{rid}.log").unlink(missing_ok=True)
+    (kres / "logs" / "run_normal" / "bin8.log").unlink(missing_ok=True)
     for t in ("summary.csv", "claims.csv", "verdicts.csv"):
         (kres / "tables" / t).unlink()
     stale = kres / "ego" / "bin8" / ".trip_normal.parquet.x1y2z3.tmp"  # left by an earlier kill
@@ -140,17 +141,17 @@ def test_kill9_then_unlock_and_rerun_incomplete_equals_uninterrupted(checkout, r
     deadline = time.time() + 600
     while time.time() < deadline and proc.poll() is None:
         done = [r for r in KILL_RUNS if (kres / "runs" / r / "summary.json").is_file()]
-        running = [r for r in KILL_RUNS if r not in done and (kres / "logs" / "runs" / f"{r}.log").is_file()]
-        if done and running:
-            time.sleep(1.0)  # inside the job (an interpreted MPC run takes > 5 s)
-            if not (kres / "runs" / running[0] / "summary.json").is_file():
+        if done and len(done) < len(KILL_RUNS):   # inside the job, between its runs
+            running = KILL_RUNS[len(done)]
+            time.sleep(1.0)  # inside that run (an interpreted MPC run takes > 5 s)
+            if not (kres / "runs" / running / "summary.json").is_file():
                 os.killpg(proc.pid, signal.SIGKILL)
-                killed_in = running[0]
+                killed_in = running
                 break
         time.sleep(0.2)
     proc.wait()
     log.close()
-    print(f"kill -9 of the workflow while job run {killed_in} was running")
+    print(f"kill -9 of the workflow while run {killed_in} of job run_normal bin8 was running")
     assert killed_in is not None, f"no job to kill in time; log:\n{(checkout / 'kill_run.log').read_text()[-3000:]}"
     assert not (kres / "runs" / killed_in / "trajectory.parquet").exists()  # atomic: nothing half-written
     assert not stale.exists(), "onstart removes the stale .tmp files before any job"

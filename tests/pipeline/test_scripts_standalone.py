@@ -70,10 +70,10 @@ def test_bad_rule_or_wildcards_stop_with_one_message(default_workflow):
     wf = default_workflow
     with pytest.raises(MockError, match=r"rule 'run_cas': not a rule with a script; allowed: .*run,"):
         rule_job(wf, "run_cas", {"run_id": "bin7-normal-rule"})
-    with pytest.raises(MockError, match=r"wildcards \['trip'\]: not allowed; allowed: exactly \['run_id'\]"):
-        rule_job(wf, "run", {"trip": "bin7"})
-    with pytest.raises(MockError, match=r"not allowed by its wildcard_constraints .*normal\|eco"):
-        rule_job(wf, "run", {"run_id": "bin7-sporty-rule"})
+    with pytest.raises(MockError, match=r"wildcards \['run_id'\]: not allowed; allowed: exactly \['trip'\]"):
+        rule_job(wf, "run_normal", {"run_id": "bin7-normal-rule"})
+    with pytest.raises(MockError, match=r"not allowed by its wildcard_constraints .*'trip': 'bin"):
+        rule_job(wf, "run_normal", {"trip": "sporty7"})
     with pytest.raises(MockError, match=r"input .*/runs/cycle-udds-rule/trajectory.parquet does not exist"):
         rule_job(wf, "cycle_figure", {})
 

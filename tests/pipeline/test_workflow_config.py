@@ -102,8 +102,10 @@ def test_snakemake_cli_validates_its_config(tmp_path):
     r = subprocess.run([typo[0], "-n", "all", "--config", f"results_dir={tmp_path / 'r'}", "overrides=sweep=bins_all"],
                        cwd=REPO, capture_output=True, text=True)
     assert r.returncode == 0, r.stderr[-2000:]
-    # 10 bins x 5 egos x (A, II; B, C, III, IV at H_r 5 and 20) = 50 x 10
-    assert planned_jobs(r.stdout)["run"] == 500
+    # 10 bins x 5 egos, each ego's runs in one job per drive: normal (A; B, C at H_r 5 and 20) and
+    # eco (II; III, IV at H_r 5 and 20), 5 runs each; the DP and A-ECMS of each bin's representative
+    jobs = planned_jobs(r.stdout)
+    assert (jobs["run_normal"], jobs["run_eco"], jobs["optimum_run"]) == (50, 50, 40)
 
 
 @pytest.mark.parametrize("umask", [0o022, 0o027, 0o077])
@@ -136,3 +138,32 @@ def test_relative_workflow_dir(monkeypatch):
     monkeypatch.chdir(REPO)
     cfg, res, _ = wf.snakemake_config({"results_dir": "r"}, ".")
     assert res == "r" and cfg["traffic"]["name"] == "plymouth"
+
+
+def test_run_batches_are_every_run_of_one_trip_per_drive_and_condition():
+    """Rules run_<drive>: one job per ego trip (and condition tag) makes its runs; the DP and
+    A-ECMS stay rule optimum_run's; a sweep whose trips do not have the same runs is refused."""
+    from types import SimpleNamespace
+
+    from iptm.run.spec import RunSpec
+
+    def runs(trips, tags=(None,)):
+        return [RunSpec(t, d, c, p, h, tag) for t in trips for tag in tags for d, c, p, h in (
+            ("normal", "rule", None, None), ("normal", "mpc", "exact", 5), ("normal", "dp", None, None),
+            ("eco", "rule", None, None), ("eco", "mpc", "estimated", 20), ("eco", "ecms", None, None))]
+
+    b = wf.run_batches(runs(["bin7", "bin8_q30"]))
+    assert set(b) == {"run_normal", "run_eco"}
+    assert b["run_normal"].kinds == ("mpc-exact-hr5", "rule") and not b["run_normal"].tagged
+    assert b["run_eco"].run_ids(SimpleNamespace(trip="bin8_q30")) == ["bin8_q30-eco-mpc-estimated-hr20",
+                                                                      "bin8_q30-eco-rule"]
+    # a conditions sweep: its untagged condition (the conditions group itself) and its tagged ones
+    c = wf.run_batches(runs(["bin7"], tags=(None, "cold_m7", "warm_p25")))
+    assert set(c) == {"run_normal", "run_eco", "run_normal_conditions", "run_eco_conditions"}
+    tagged = c["run_normal_conditions"]
+    assert tagged.name == "{trip}-{tag}"
+    assert tagged.run_ids(SimpleNamespace(trip="bin7", tag="cold_m7")) == ["bin7-normal-mpc-exact-hr5-cold_m7",
+                                                                           "bin7-normal-rule-cold_m7"]
+    with pytest.raises(ValueError, match=r"runs of bin8 \(eco\): \['rule'\]; every ego trip"):
+        wf.run_batches([r for r in runs(["bin7", "bin8"]) if not (r.trip == "bin8" and r.controller == "mpc"
+                                                                  and r.drive == "eco")])

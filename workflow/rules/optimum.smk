@@ -30,7 +30,7 @@ rule optimum_run:
     wildcard_constraints:
         run_id=r"[A-Za-z0-9_.]+-(normal|eco)-(dp|ecms)",
     params:
-        cfg=lambda wc: wf.run_params(wc, CFG),
+        runs=lambda wc: {wc.run_id: wf.run_params(wc, CFG)},   # run id -> its config (run_case.py)
     priority: 20  # a DP is the longest run: longest first, so that none is left for the end of a sweep
     log:
         f"{RES}/logs/runs/{{run_id}}.log",
@@ -124,7 +124,7 @@ rule spread_run:
     wildcard_constraints:
         run_id=r"[A-Za-z0-9_.]+-(normal|eco)-mpc-(exact|estimated)-hr\d+-(fatrop|ipopt)(warm|cold)",
     params:
-        cfg=lambda wc: wf.run_params(wc, CFG),  # the solver and initialisation of the id's tag
+        runs=lambda wc: {wc.run_id: wf.run_params(wc, CFG)},  # the solver and initialisation of the id's tag
     log:
         f"{RES}/logs/runs/{{run_id}}.log",
     benchmark:

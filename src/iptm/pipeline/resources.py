@@ -4,7 +4,8 @@
     python -m iptm.pipeline.resources results --profile  # set-resources block for a cluster profile
 
 A benchmark file belongs to the rule whose ``benchmark:`` wrote it; the rule is recovered from the
-file name (``runs/<run_id>.tsv`` -> run, ``eco_compare_run_glosa.tsv`` -> eco_compare_run, ...) by the patterns
+file name (``runs/<run_id>.tsv`` -> optimum_run, ``run_eco/bin7.tsv`` -> run_eco,
+``eco_compare_run_glosa.tsv`` -> eco_compare_run, ...) by the patterns
 below, which follow the rule files. The profile block requests ``headroom`` x the measured peak
 memory plus ``overhead_mb`` (rounded up to 100 MB) and ``runtime_factor`` x the longest wall time
 (whole minutes, at least ``min_runtime_min``): requests follow measurements, not guesses. The
@@ -27,7 +28,7 @@ import pandas as pd
 PATTERNS: list[tuple[str, str]] = [
     (r"^runs/.+-(dp|ecms)$", "optimum_run"),
     (r"^runs/.+-(fatrop|ipopt)(warm|cold)$", "spread_run"),
-    (r"^runs/.+$", "run"),
+    (r"^(run_(normal|eco)(_conditions)?)/.+$", r"\1"),   # a batch: every run of one trip
     (r"^catalyst_id/standin_.+$", "catalyst_standin_drive"),
     (r"^catalyst_id/identify$", "catalyst_identify"),
     (r"^catalyst_id/validate$", "catalyst_validate"),

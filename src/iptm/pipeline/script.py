@@ -15,8 +15,9 @@ validated as for ``snakemake``), its inputs, outputs, params, log and resources 
 given wildcards. The command line overrides the example wildcards and takes Snakemake's config
 as ``snakemake`` does (``--config`` last)::
 
-    python workflow/scripts/run_case.py run_id=bin8-eco-rule \\
+    python workflow/scripts/run_case.py --rule run_eco trip=bin8 \\
         --config results_dir=results_small 'overrides=["traffic=small"]'
+    python workflow/scripts/run_case.py --rule optimum_run run_id=bin8-eco-dp
 
 The script then runs in the checkout's folder (Snakemake's working directory), with its inputs
 as a previous ``snakemake`` run left them: a missing input stops it with a message naming the

@@ -26,6 +26,7 @@ import functools
 import os
 import re
 from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -209,17 +210,86 @@ def catalyst_trip(wildcards, drives: Mapping[str, Any], res: str) -> dict[str, s
     return {"trip": f"{res}/{trip}"} if trip else {}
 
 
-def run_rule_pattern(s: SweepSetup) -> str:
-    """The run ids of rule ``run``: the rule-based and MPC runs and those of the plug-in
-    controllers of ``sweep.controllers`` (the DP and A-ECMS runs are rule ``optimum_run``'s)."""
-    from iptm.run.config import catalogue_entry
+# the ego trips and condition tags of run ids (rules run_<drive>): bin7, bin7_q30; warm_m20
+TRIP_PATTERN = r"bin\d+(_q[0-9.]+)?"
+CONDITION_TAG_PATTERN = r"(warm|cold)_[mp][0-9.]+"
 
-    plain, with_preview = ["rule"], ["mpc"]
-    for name in s.sweep.controllers:
-        if name != "ecms":
-            (with_preview if catalogue_entry(s.controllers, name).preview else plain).append(name)
-    return (r"bin\d+(_q[0-9.]+)?-(normal|eco)-(" + "|".join(plain) + "|(" + "|".join(with_preview)
-            + r")-(exact|estimated)-hr\d+)(-(warm|cold)_[mp][0-9.]+)?").replace("(mpc)-", "mpc-")
+
+# -- run batches: the closed-loop runs of one ego trip in one job ----------------------------
+# A run takes 1-10 s of CPU; as a job of its own it also paid about 2 s: a Python start with its
+# imports, and Snakemake's bookkeeping of one more of ~500 ready jobs (sweep=bins_all). So rule
+# run_<drive> makes every run of one ego trip (and condition) in one process.
+BATCH_CONTROLLERS_EXCLUDED = ("dp", "ecms")   # rule optimum_run's: a DP is a long job of its own
+
+
+@dataclass(frozen=True)
+class RunBatch:
+    """The runs that one job of rule ``run_<drive>`` (``run_<drive>_conditions``) makes: every run
+    of the sweep in that drive on one ego trip (wildcard ``trip``) and one condition (``tag``).
+    ``kinds`` are the middle parts of their ids (``rule``, ``mpc-exact-hr5``): the same for every
+    trip and tag, as the sweep's runs are the product of cases, trips, horizons and conditions."""
+    drive: str
+    kinds: tuple[str, ...]
+    tagged: bool
+
+    @property
+    def rule(self) -> str:
+        return f"run_{self.drive}_conditions" if self.tagged else f"run_{self.drive}"
+
+    @property
+    def name(self) -> str:
+        """The job's name pattern (logs, benchmarks): ``{trip}`` or ``{trip}-{tag}``."""
+        return "{trip}-{tag}" if self.tagged else "{trip}"
+
+    def run_id_pattern(self, kind: str) -> str:
+        return f"{{trip}}-{self.drive}-{kind}" + ("-{tag}" if self.tagged else "")
+
+    def run_ids(self, wildcards) -> list[str]:
+        values = {"trip": wildcards.trip, "tag": getattr(wildcards, "tag", "")}
+        return [self.run_id_pattern(k).format(**values) for k in self.kinds]
+
+
+def run_batches(runs: Iterable[Any]) -> dict[str, RunBatch]:
+    """rule name -> its batch, for the sweep's runs (``RunSpec``s; the DP and A-ECMS runs are rule
+    optimum_run's and left out): ``run_<drive>``, and ``run_<drive>_conditions`` for the runs of a
+    conditions sweep's tagged conditions (its untagged one, the conditions group itself, is the
+    first's)."""
+    kinds: dict[tuple[str, str, str | None], set[str]] = {}
+    for r in runs:
+        if r.controller in BATCH_CONTROLLERS_EXCLUDED:
+            continue
+        head, tail = f"{r.trip}-{r.drive}-", f"-{r.tag}" if r.tag else ""
+        kinds.setdefault((r.drive, r.trip, r.tag), set()).add(r.run_id[len(head):len(r.run_id) - len(tail)])
+    out: dict[str, RunBatch] = {}
+    for (drive, trip, tag), ks in sorted(kinds.items(), key=lambda kv: (kv[0][0], kv[0][1], kv[0][2] or "")):
+        batch = RunBatch(drive, tuple(sorted(ks)), tag is not None)
+        if out.setdefault(batch.rule, batch) != batch:   # not a product: a sweep these rules cannot batch
+            raise ValueError(f"runs of {trip} ({drive}{f', {tag}' if tag else ''}): {sorted(ks)}; every ego trip "
+                             f"and condition of a drive must have the same runs, here {list(out[batch.rule].kinds)}")
+    return out
+
+
+def batch_inputs(wildcards, batch: RunBatch, res: str, code: list[str], nlp: str | None = None,
+                 sweep: SweepSetup | None = None) -> dict[str, Any]:
+    """The inputs of a batch: those of its runs (:func:`run_inputs`), each file once."""
+    from types import SimpleNamespace
+
+    inp: dict[str, Any] = {}
+    for rid in batch.run_ids(wildcards):
+        for key, value in run_inputs(SimpleNamespace(run_id=rid), res, code, nlp, sweep).items():
+            if key == "code":
+                inp["code"] = list(dict.fromkeys([*inp.get("code", []), *value]))
+            else:
+                inp[key] = value
+    return inp
+
+
+def batch_params(wildcards, batch: RunBatch, cfg: Mapping[str, Any]) -> dict[str, Any]:
+    """``params.runs`` of a batch: run id -> that run's config (:func:`run_params`), so a change
+    of any reruns the batch and a change elsewhere none."""
+    from types import SimpleNamespace
+
+    return {rid: run_params(SimpleNamespace(run_id=rid), cfg) for rid in batch.run_ids(wildcards)}
 
 
 def plugin_code(wildcards, s: SweepSetup) -> list[str]:
@@ -268,8 +338,8 @@ def run_inputs(wildcards, res: str, code: list[str], nlp: str | None = None,
 
 
 def run_params(wildcards, cfg: Mapping[str, Any]) -> dict[str, Any]:
-    """``params.cfg`` of a run rule: the config of the run the wildcard names
-    (:func:`iptm.run.config.run_config`), so a change elsewhere does not rerun it."""
+    """The config of the run the wildcard names (:func:`iptm.run.config.run_config`; a run rule's
+    ``params.runs`` maps its run ids to these), so a change elsewhere does not rerun it."""
     from iptm.run.config import run_config
     from iptm.run.spec import parse_run_id
 

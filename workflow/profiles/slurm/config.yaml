@@ -49,7 +49,8 @@ set-resources:
   preview_figure: {mem_mb: 1000, runtime: 5}   # measured peak 194 MB, longest 4 s
   readme_results: {mem_mb: 1000, runtime: 5}   # measured peak 177 MB, longest 3 s
   report_pages: {mem_mb: 900, runtime: 5}   # measured peak 114 MB, longest 4 s
-  run: {mem_mb: 1000, runtime: 5}   # measured peak 181 MB, longest 22 s
+  run_eco: {mem_mb: 1000, runtime: 5}   # measured peak 186 MB, longest 23 s
+  run_normal: {mem_mb: 1000, runtime: 5}   # measured peak 175 MB, longest 8 s
   summary_table: {mem_mb: 900, runtime: 5}   # measured peak 120 MB, longest 1 s
   tolerance_check: {mem_mb: 900, runtime: 5}   # measured peak 111 MB, longest 1 s
   traffic_bins: {mem_mb: 1100, runtime: 5}   # measured peak 260 MB, longest 9 s
@@ -59,18 +60,19 @@ set-resources:
   traffic_realism: {mem_mb: 1200, runtime: 5}   # measured peak 290 MB, longest 15 s
   traffic_simulate: {mem_mb: 1300, runtime: 40}   # measured peak 399 MB, longest 477 s
   trajectory_figure: {mem_mb: 1000, runtime: 5}   # measured peak 186 MB, longest 5 s
-# The many short jobs go to the cluster in groups: 4 closed-loop runs, or 4 figures, per sbatch
-# job. One CPU per group (resource scope local: the limit holds per group submission), so the
+# The many short jobs go to the cluster in groups: 2 run batches (rules run_<drive>: every run of
+# one ego trip, 20-60 s together), or 4 figures, per sbatch job. One CPU per group (resource scope local: the limit holds per group submission), so the
 # jobs of a group run one after another: the group requests their summed runtime, the max memory.
 resources:
   - cpus_per_task=1
 set-resource-scopes:
   - cpus_per_task=local
 groups:
-  run: runs
+  run_normal: runs
+  run_eco: runs
   trajectory_figure: figures
   catalyst_standin_drive: standin
 group-components:
-  runs: 4
+  runs: 2
   figures: 4
   standin: 3
