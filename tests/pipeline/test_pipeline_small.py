@@ -11,7 +11,7 @@ import pytest
 from iptm.report.tables import CLAIM_COLUMNS, SUMMARY_COLUMNS
 from iptm.sim.plant import TRAJECTORY_COLUMNS
 
-from pipeline_helpers import OVERRIDES, REFERENCE, smk
+from pipeline_helpers import OVERRIDES, REFERENCE, planned_jobs, smk
 
 pytestmark = pytest.mark.slow
 # the run itself: the session fixtures `checkout` and `res` (tests/pipeline/conftest.py)
@@ -48,15 +48,20 @@ def test_second_run_does_nothing(checkout):
     assert "Nothing to be done" in out.stdout + out.stderr
 
 
-def test_mpc_config_change_reruns_mpc_runs_only(checkout):
+def test_mpc_config_change_reruns_the_mpc_batches_not_the_traffic(checkout):
     out = smk(checkout, "all", "-n", overrides=(*OVERRIDES, "mpc.penalties.soc_g=123.0"))
     text = out.stdout
-    assert "rule run:" in text and "traffic_simulate" not in text and "eco_ego" not in text
+    jobs = planned_jobs(text)
+    assert "traffic_simulate" not in jobs and "eco_egos" not in jobs and jobs.get("mpc_compile") == 1
+    # the batches of MPC runs: every ego trip's, in both drives (rules run_<drive>: a trip's runs are
+    # one job, so its rule-based run is made again with them, to the same result)
+    assert (jobs.get("run_normal"), jobs.get("run_eco")) == (2, 2)
     rerun = set(re.findall(r"wildcards: run_id=([\w.-]+)", text))
     # the DP optimum solves the MPC's soft-constrained problem and the A-ECMS keeps the MPC's soft
-    # state limits (conf/dp and conf/ecms take the MPC's penalties); no rule-baseline run reruns
-    assert rerun and all("mpc" in r or r.endswith(("-dp", "-ecms")) for r in rerun)
-    assert any("mpc" in r for r in rerun)
+    # state limits (conf/dp and conf/ecms take the MPC's penalties)
+    assert rerun and all(r.endswith(("-dp", "-ecms")) for r in rerun)
+    # and nothing that does not read conf/mpc: the rule-based cycle demo, the plant calibration
+    assert "cycle_baseline" not in jobs and "plant_calibration" not in jobs
 
 
 def test_regression_against_committed_reference_and_doctored_summary_fails(checkout, res, tmp_path):
