@@ -17,7 +17,7 @@ import pandas as pd
 import pytest
 from pipeline_helpers import REPO, copy_checkout, smk
 
-from iptm.pipeline.script import MockError, open_workflow, rule_job
+from iptm.pipeline.script import MockError, mock_snakemake, open_workflow, rule_job
 
 SCRIPTS = sorted((REPO / "workflow" / "scripts").glob("*.py"))
 PYTHON = sys.executable
@@ -76,6 +76,15 @@ def test_bad_rule_or_wildcards_stop_with_one_message(default_workflow):
         rule_job(wf, "run_normal", {"trip": "sporty7"})
     with pytest.raises(MockError, match=r"input .*/runs/cycle-udds-rule/trajectory.parquet does not exist"):
         rule_job(wf, "cycle_figure", {})
+
+
+def test_another_rule_takes_its_own_wildcards_not_the_scripts_example(tmp_path):
+    """run_case.py's example is rule run_normal's trip=bin7; with --rule optimum_run the job is
+    named by run_id alone (the example's trip is no wildcard of that rule). The job is found, and
+    stops on its missing input, not on the wildcards."""
+    argv = ["--rule", "optimum_run", "--config", f"results_dir={tmp_path}", "--", "run_id=bin7-normal-dp"]
+    with pytest.raises(SystemExit, match=r"input .*/ego/bin7/trip_normal.parquet does not exist"):
+        mock_snakemake("run_normal", argv=argv, root=REPO, trip="bin7")
 
 
 def _script(checkout: Path, name: str, *args: str, cwd: Path) -> subprocess.CompletedProcess:

@@ -152,9 +152,10 @@ def mock_snakemake(rule: str, argv: Sequence[str] | None = None, root: str | os.
     from snakemake.cli import parse_config
 
     args = _parse_argv(sys.argv[1:] if argv is None else argv, rule, wildcards)
+    example = wildcards if args.rule in (None, rule) else {}  # the example is of the script's own rule
     rule = args.rule or rule
     try:
-        wc = {**wildcards, **_split_pairs(args.wildcards)}
+        wc = {**example, **_split_pairs(args.wildcards)}
         root = find_root(root)
         with open_workflow(root, parse_config(args.config), args.configfile) as workflow:
             sm = rule_job(workflow, rule, wc)
