@@ -154,7 +154,8 @@ def test_run_batches_are_every_run_of_one_trip_per_drive_and_condition():
 
     b = wf.run_batches(runs(["bin7", "bin8_q30"]))
     assert set(b) == {"run_normal", "run_eco"}
-    assert b["run_normal"].kinds == ("mpc-exact-hr5", "rule") and not b["run_normal"].tagged
+    assert b["run_normal"].kinds == (("mpc", "exact", 5), ("rule", None, None)) and not b["run_normal"].tagged
+    assert b["run_normal"].run_id_pattern(("mpc", "exact", 5)) == "{trip}-normal-mpc-exact-hr5"
     assert b["run_eco"].run_ids(SimpleNamespace(trip="bin8_q30")) == ["bin8_q30-eco-mpc-estimated-hr20",
                                                                       "bin8_q30-eco-rule"]
     # a conditions sweep: its untagged condition (the conditions group itself) and its tagged ones
@@ -164,6 +165,7 @@ def test_run_batches_are_every_run_of_one_trip_per_drive_and_condition():
     assert tagged.name == "{trip}-{tag}"
     assert tagged.run_ids(SimpleNamespace(trip="bin7", tag="cold_m7")) == ["bin7-normal-mpc-exact-hr5-cold_m7",
                                                                            "bin7-normal-rule-cold_m7"]
-    with pytest.raises(ValueError, match=r"runs of bin8 \(eco\): \['rule'\]; every ego trip"):
+    with pytest.raises(ValueError, match=r"runs of bin8 \(eco\): \['bin8-eco-rule'\]; every ego trip.*those of bin7: "
+                                          r"\['bin7-eco-mpc-estimated-hr20', 'bin7-eco-rule'\]"):
         wf.run_batches([r for r in runs(["bin7", "bin8"]) if not (r.trip == "bin8" and r.controller == "mpc"
                                                                   and r.drive == "eco")])

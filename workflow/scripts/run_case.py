@@ -4,16 +4,15 @@ preview, H_r) -> RES/runs/<run_id>/, one folder per run.
 snakemake.params.runs maps each run id (iptm.run.spec.parse_run_id says what the run is) to its
 config (iptm.run.config.run_config); a batch of rule run_<drive> holds every run of one ego trip
 (iptm.pipeline.workflow.RunBatch), the other rules one run. Inputs: the trip, and the forecast and
-eco plans when a run needs them (iptm.pipeline.workflow.run_inputs: each run gets what it would as
-a job of its own). Each run starts from its own config and trip: none sees another's state.
+eco plans when a run needs them (RunSpec.needs_forecast, needs_plans: what
+iptm.pipeline.workflow.run_inputs gives it as a job of its own). Each run starts from its own config
+and trip: none sees another's state.
 """
 from pathlib import Path
-from types import SimpleNamespace
 
 from iptm.io import atomic_write_json, read_parquet
 from iptm.pipeline.provenance import provenance
 from iptm.pipeline.script import mock_snakemake, setup_logging
-from iptm.pipeline.workflow import run_inputs
 from iptm.run.execute import execute_run
 from iptm.run.setup import RunSetup
 from iptm.run.spec import parse_run_id
@@ -33,9 +32,8 @@ plans = read_parquet(inp.plans, ["t_s", "k", "v_mps"]) if "plans" in inp.keys() 
 prov = provenance(".")  # package versions and git commit of the checkout
 for out_dir in sorted(folders):
     rid = out_dir.name
-    spec = parse_run_id(rid)
-    needs = run_inputs(SimpleNamespace(run_id=rid), "", [])   # what this run takes as a job of its own
-    execute_run(RunSetup.of(spec, runs[rid]), trace, forecast if "forecast" in needs else None,
-                plans if "plans" in needs else None, out_dir)
+    spec = parse_run_id(rid)   # what it reads is what it would as a job of its own (run_inputs)
+    execute_run(RunSetup.of(spec, runs[rid]), trace, forecast if spec.needs_forecast else None,
+                plans if spec.needs_plans else None, out_dir)
     atomic_write_json(prov, out_dir / "provenance.json")
     log.info("wrote %s", out_dir)

@@ -222,14 +222,17 @@ CONDITION_TAG_PATTERN = r"(warm|cold)_[mp][0-9.]+"
 BATCH_CONTROLLERS_EXCLUDED = ("dp", "ecms")   # rule optimum_run's: a DP is a long job of its own
 
 
+RunKind = tuple[str, str | None, int | None]   # (controller, preview, h_r) of a run in a batch
+
+
 @dataclass(frozen=True)
 class RunBatch:
     """The runs that one job of rule ``run_<drive>`` (``run_<drive>_conditions``) makes: every run
     of the sweep in that drive on one ego trip (wildcard ``trip``) and one condition (``tag``).
-    ``kinds`` are the middle parts of their ids (``rule``, ``mpc-exact-hr5``): the same for every
+    ``kinds`` are their (controller, preview, h_r), in the order of their ids: the same for every
     trip and tag, as the sweep's runs are the product of cases, trips, horizons and conditions."""
     drive: str
-    kinds: tuple[str, ...]
+    kinds: tuple[RunKind, ...]
     tagged: bool
 
     @property
@@ -241,8 +244,12 @@ class RunBatch:
         """The job's name pattern (logs, benchmarks): ``{trip}`` or ``{trip}-{tag}``."""
         return "{trip}-{tag}" if self.tagged else "{trip}"
 
-    def run_id_pattern(self, kind: str) -> str:
-        return f"{{trip}}-{self.drive}-{kind}" + ("-{tag}" if self.tagged else "")
+    def run_id_pattern(self, kind: RunKind) -> str:
+        """The id of the run of ``kind`` with wildcards ``{trip}`` (and ``{tag}``): iptm.run.spec's
+        run_id, the one place that spells a run id."""
+        from iptm.run.spec import run_id
+
+        return run_id("{trip}", self.drive, *kind, tag="{tag}" if self.tagged else None)
 
     def run_ids(self, wildcards) -> list[str]:
         values = {"trip": wildcards.trip, "tag": getattr(wildcards, "tag", "")}
@@ -254,18 +261,24 @@ def run_batches(runs: Iterable[Any]) -> dict[str, RunBatch]:
     optimum_run's and left out): ``run_<drive>``, and ``run_<drive>_conditions`` for the runs of a
     conditions sweep's tagged conditions (its untagged one, the conditions group itself, is the
     first's)."""
-    kinds: dict[tuple[str, str, str | None], set[str]] = {}
+    from types import SimpleNamespace
+
+    from iptm.run.spec import run_id
+
+    kinds: dict[tuple[str, str, str | None], set[RunKind]] = {}
     for r in runs:
-        if r.controller in BATCH_CONTROLLERS_EXCLUDED:
-            continue
-        head, tail = f"{r.trip}-{r.drive}-", f"-{r.tag}" if r.tag else ""
-        kinds.setdefault((r.drive, r.trip, r.tag), set()).add(r.run_id[len(head):len(r.run_id) - len(tail)])
+        if r.controller not in BATCH_CONTROLLERS_EXCLUDED:
+            kinds.setdefault((r.drive, r.trip, r.tag), set()).add((r.controller, r.preview, r.h_r))
     out: dict[str, RunBatch] = {}
+    first: dict[str, str] = {}   # rule -> the trip its batch was made from (for the error)
     for (drive, trip, tag), ks in sorted(kinds.items(), key=lambda kv: (kv[0][0], kv[0][1], kv[0][2] or "")):
-        batch = RunBatch(drive, tuple(sorted(ks)), tag is not None)
+        batch = RunBatch(drive, tuple(sorted(ks, key=lambda k: run_id("", drive, *k))), tag is not None)
         if out.setdefault(batch.rule, batch) != batch:   # not a product: a sweep these rules cannot batch
-            raise ValueError(f"runs of {trip} ({drive}{f', {tag}' if tag else ''}): {sorted(ks)}; every ego trip "
-                             f"and condition of a drive must have the same runs, here {list(out[batch.rule].kinds)}")
+            this, other = SimpleNamespace(trip=trip, tag=tag), SimpleNamespace(trip=first[batch.rule], tag=tag)
+            raise ValueError(f"runs of {trip} ({drive}{f', {tag}' if tag else ''}): {batch.run_ids(this)}; every "
+                             f"ego trip and condition of a drive must have the same runs, here those of "
+                             f"{other.trip}: {out[batch.rule].run_ids(other)}")
+        first.setdefault(batch.rule, trip)
     return out
 
 
@@ -328,9 +341,9 @@ def run_inputs(wildcards, res: str, code: list[str], nlp: str | None = None,
         extra = plugin_code(wildcards, sweep)
         if extra:
             inp["code"] = [*code, *extra]
-    if spec.preview == "estimated":
+    if spec.needs_forecast:
         inp["forecast"] = f"{ego}/forecast.parquet"
-    if spec.drive == "eco" and spec.preview is not None:
+    if spec.needs_plans:
         inp["plans"] = f"{ego}/eco_plans.parquet"
     if nlp is not None and spec.controller == "mpc":
         inp["nlp"] = nlp

@@ -73,6 +73,16 @@ class RunSpec:
         return run_id(self.trip, self.drive, self.controller, self.preview, self.h_r, self.tag)
 
     @property
+    def needs_forecast(self) -> bool:
+        """The run reads the ego's speed forecast (an estimated preview's long range)."""
+        return self.preview == "estimated"
+
+    @property
+    def needs_plans(self) -> bool:
+        """The run reads the ego's eco-driving plans (an eco run's short-range preview)."""
+        return self.drive == "eco" and self.preview is not None
+
+    @property
     def solver_variant(self) -> tuple[str, bool] | None:
         """(solver, warm start) of an MPC run tagged ``<solver><warm|cold>``, else None."""
         m = _SOLVER_TAG.match(self.tag or "") if self.controller in PREVIEW_CONTROLLERS else None

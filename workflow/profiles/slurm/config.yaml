@@ -61,7 +61,8 @@ set-resources:
   traffic_simulate: {mem_mb: 1300, runtime: 40}   # measured peak 399 MB, longest 477 s
   trajectory_figure: {mem_mb: 1000, runtime: 5}   # measured peak 186 MB, longest 5 s
 # The many short jobs go to the cluster in groups: 2 run batches (rules run_<drive>: every run of
-# one ego trip, 20-60 s together), or 4 figures, per sbatch job. One CPU per group (resource scope local: the limit holds per group submission), so the
+# one ego trip, 7-37 s together on a 2-core machine: benchmarks/run_<drive>/), or 4 figures, per
+# sbatch job. One CPU per group (resource scope local: the limit holds per group submission), so the
 # jobs of a group run one after another: the group requests their summed runtime, the max memory.
 resources:
   - cpus_per_task=1
