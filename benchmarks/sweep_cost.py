@@ -32,12 +32,14 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import re
 from pathlib import Path
 
 import pandas as pd
 
 from iptm.config import load_config
-from iptm.pipeline.workflow import BATCH_CONTROLLERS_EXCLUDED, convergence_trips, optimum_trips
+from iptm.pipeline.workflow import (BATCH_CONTROLLERS_EXCLUDED, TRIP_PATTERN, RunBatch, convergence_trips,
+                                    optimum_trips)
 from iptm.run.spec import parse_run_id
 from iptm.run.sweep import SweepSetup, expand, sweep_trips
 from iptm.traffic.ego import representative
@@ -73,12 +75,14 @@ def batch_runs(res: Path) -> list[dict]:
     the job's wall and benchmark CPU, so that the job's start-up is spread over its runs."""
     by_job: dict[tuple[str, str], list[tuple[str, float]]] = {}
     for f in sorted((res / "runs").glob("*/summary.json")):
+        if not re.fullmatch(rf"{TRIP_PATTERN}-.+", f.parent.name):   # not an ego trip's: the cycle demo
+            continue
         spec = parse_run_id(f.parent.name)
         if spec.controller in BATCH_CONTROLLERS_EXCLUDED or spec.solver_variant:
             continue
-        rule = f"run_{spec.drive}" + ("_conditions" if spec.tag else "")
-        job = spec.trip + (f"-{spec.tag}" if spec.tag else "")
-        by_job.setdefault((rule, job), []).append((spec.run_id, float(_summary(f)["cpu_s"])))
+        batch = RunBatch(spec.drive, (), tagged=spec.tag is not None)   # its rule and job name
+        job = batch.name.format(trip=spec.trip, tag=spec.tag)
+        by_job.setdefault((batch.rule, job), []).append((spec.run_id, float(_summary(f)["cpu_s"])))
     rows = []
     for (rule, job), runs in sorted(by_job.items()):
         p = res / "benchmarks" / rule / f"{job}.tsv"
